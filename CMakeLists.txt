@@ -1,0 +1,118 @@
+# skinvdb — biophysical skin rendering with sparse voxel grids.
+# One build: every dependency through find_package, every source listed by name.
+cmake_minimum_required(VERSION 3.20)
+project(skinvdb VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SKIN_WERROR "Treat warnings as errors (CI)" OFF)
+option(SKIN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+set(SKIN_WARNINGS -Wall -Wextra -Wshadow -Wno-unused-parameter)
+if(SKIN_WERROR)
+  list(APPEND SKIN_WARNINGS -Werror)
+endif()
+add_compile_options("$<$<COMPILE_LANGUAGE:C>:${SKIN_WARNINGS};-Wstrict-prototypes>")
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${SKIN_WARNINGS}>")
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  add_compile_options("$<$<COMPILE_LANGUAGE:C>:-fno-math-errno>")
+endif()
+if(SKIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---------------------------------------------------------------- dependencies
+# Debian ships OpenVDB's find module outside CMake's default search path.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(OpenEXR 3 CONFIG REQUIRED)
+find_package(OpenImageIO 2.4 CONFIG REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
+find_package(OpenMesh REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+
+# Debian bug: OpenImageIO's target names /usr/include/opencv4, which is not installed.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv4")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+
+# The renderer runs for minutes: let the compiler inline across kernel files.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT SKIN_IPO OUTPUT ipo_msg LANGUAGES C)
+if(SKIN_IPO AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT SKIN_SANITIZE)
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
+
+set(SKIN_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder beside the checkout (spectra)")
+
+# ---------------------------------------------------------------- libraries
+# skin_host: context, errors, progress, atomic output, the biophysical model.
+add_library(skin_host STATIC
+  src/host/context.c
+  src/host/progress.c
+  src/io/atomic_file.c
+  src/bio.c
+)
+target_include_directories(skin_host PUBLIC include)
+target_compile_definitions(skin_host PUBLIC SKIN_VERSION="${PROJECT_VERSION}")
+target_link_libraries(skin_host PUBLIC m)
+
+# skin_kernel: what runs per sample (phase, interface BSDF, media, tracking). No I/O.
+add_library(skin_kernel STATIC
+  # --- kernel: phase + interface (begin)
+  src/kernel/phase.c
+  src/kernel/microfacet.c
+  # --- kernel: phase + interface (end)
+  # --- kernel: medium + tracking (begin)
+  src/kernel/medium.c
+  src/kernel/tracking.c
+  # --- kernel: medium + tracking (end)
+)
+target_include_directories(skin_kernel PUBLIC include)
+target_link_libraries(skin_kernel PUBLIC m)
+
+# skin_io: images (OpenImageIO adapter for reading and PNG, OpenEXRCore for EXR writes).
+add_library(skin_io STATIC
+  # --- io: images (begin)
+  src/io/image.c
+  src/io/exr_write.c
+  src/adapters/oiio_image.cpp
+  # --- io: images (end)
+)
+target_include_directories(skin_io PUBLIC include PRIVATE src)
+target_link_libraries(skin_io PUBLIC skin_host PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore)
+
+# ---------------------------------------------------------------- the CLI
+add_executable(skinvdb
+  src/cli/main.c
+  src/cli/args.c
+  src/cli/json_out.c
+  src/cli/cmd_bio.c
+)
+target_include_directories(skinvdb PRIVATE src)
+target_link_libraries(skinvdb PRIVATE skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
+target_compile_definitions(skinvdb PRIVATE SKIN_SHARED_DIR="${SKIN_SHARED_DIR}")
+
+# ---------------------------------------------------------------- tests
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+/* placeholder */ extern "C" int skin_oiio_placeholder(void) { return 0; }

@@ -1,0 +1,2 @@
+/* placeholder: being written */
+typedef int skin_placeholder_image_t;

@@ -1,0 +1,25 @@
+# Unit tests mirror the modules; each binary prints "N passed, N failed".
+function(skin_unit_test name source)
+  add_executable(${name} ${source})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "SKIN_SHARED_DIR=${SKIN_SHARED_DIR};SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endfunction()
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+skin_unit_test(test_bio test_bio.c skin_host)
+# --- tests: phase + interface (begin)
+skin_unit_test(test_phase kernel/test_phase.c skin_kernel)
+skin_unit_test(test_microfacet kernel/test_microfacet.c skin_kernel)
+# --- tests: phase + interface (end)
+# --- tests: medium + tracking (begin)
+skin_unit_test(test_tracking kernel/test_tracking.c skin_kernel)
+# --- tests: medium + tracking (end)
+# --- tests: images (begin)
+skin_unit_test(test_image io/test_image.c skin_io)
+# --- tests: images (end)
+
+# Command-line behaviour: exit codes, one-line errors, no partial outputs.
+add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:skinvdb>)
+set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -1,0 +1,2 @@
+#include "harness.h"
+int main(void) { return skin_test_finish(); }

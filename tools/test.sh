@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Install what is missing, build, and run every test through ctest — twice:
+# a Release build with warnings as errors, then the same tests under
+# AddressSanitizer + UndefinedBehaviorSanitizer.
+#   tools/test.sh            both configurations
+#   tools/test.sh release    only the Release build
+#   tools/test.sh asan       only the sanitizer build
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/setup.sh
+configs=("${@:-release asan}")
+read -r -a configs <<<"${configs[*]}"
+jobs="$(nproc 2>/dev/null || echo 2)"
+for config in "${configs[@]}"; do
+  echo "== $config: build"
+  bash tools/build.sh "$config"
+  dir=build; [ "$config" = asan ] && dir=build-asan
+  echo "== $config: test"
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:halt_on_error=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  (cd "$dir" && ctest --output-on-failure -j "$jobs")
+done
