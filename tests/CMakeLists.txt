@@ -4,7 +4,7 @@ function(skin_unit_test name source)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE ${ARGN})
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "SKIN_SHARED_DIR=${SKIN_SHARED_DIR};SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "SKIN_SHARED_DIR=${SKIN_SHARED_DIR};SKIN_SOURCE_DIR=${CMAKE_SOURCE_DIR};SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endfunction()
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 

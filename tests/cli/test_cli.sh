@@ -1,1 +1,78 @@
-exit 0
+#!/usr/bin/env bash
+# CLI conventions (SPEC §8): bad input or usage → exit 2, exactly one line
+# "skinvdb: error: ..." on stderr, nothing on stdout, no output file left behind.
+# Usage: test_cli.sh path/to/skinvdb
+set -u
+BIN="$1"
+TMP="${SKIN_TEST_TMP:-/tmp}/cli.$$"
+mkdir -p "$TMP"
+trap 'rm -rf "$TMP"' EXIT
+passed=0
+failed=0
+
+ok() { passed=$((passed + 1)); }
+bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+
+# expect_error CODE [--creates FILE] -- ARGS...: exit CODE, one error line, empty stdout, FILE absent.
+expect_error() {
+  local code="$1"; shift
+  local creates=""
+  if [ "$1" = "--creates" ]; then creates="$2"; shift 2; fi
+  [ "$1" = "--" ] && shift
+  "$BIN" "$@" >"$TMP/out" 2>"$TMP/err" </dev/null
+  local rc=$?
+  local lines; lines=$(wc -l <"$TMP/err")
+  if [ "$rc" -ne "$code" ]; then bad "skinvdb $*: exit $rc, expected $code"; return; fi
+  if [ "$lines" -ne 1 ]; then bad "skinvdb $*: $lines stderr lines, expected 1: $(cat "$TMP/err")"; return; fi
+  if ! grep -q '^skinvdb: error: ' "$TMP/err"; then bad "skinvdb $*: stderr not an error line: $(cat "$TMP/err")"; return; fi
+  if [ -s "$TMP/out" ]; then bad "skinvdb $*: wrote to stdout on error"; return; fi
+  if [ -n "$creates" ] && [ -e "$creates" ]; then bad "skinvdb $*: left $creates behind"; return; fi
+  if [ -n "$creates" ] && ls -a "$(dirname "$creates")" | grep -q 'skinvdb-tmp'; then bad "skinvdb $*: left a temporary"; return; fi
+  ok
+}
+
+# expect_ok ARGS...: exit 0.
+expect_ok() {
+  if "$BIN" "$@" >"$TMP/out" 2>"$TMP/err" </dev/null; then ok; else bad "skinvdb $*: exit $? ($(head -c 300 "$TMP/err"))"; fi
+}
+
+# ------------------------------------------------------------ dispatch and help
+expect_ok --version
+grep -q '^skinvdb [0-9]' "$TMP/out" && ok || bad "--version output: $(cat "$TMP/out")"
+expect_ok help
+grep -q 'bio' "$TMP/out" && ok || bad "help does not list bio"
+expect_ok help bio
+grep -q -- '--melanin' "$TMP/out" && ok || bad "help bio does not document --melanin"
+expect_ok bio --help
+expect_error 2 -- frobnicate
+expect_error 2 -- help frobnicate
+"$BIN" >/dev/null 2>&1; [ $? -eq 2 ] && ok || bad "no arguments should exit 2"
+
+# ------------------------------------------------------------ bio
+BIO=(bio --melanin 0.02 --blend 0.5 --hemoglobin 0.025)
+expect_ok "${BIO[@]}"
+expect_ok "${BIO[@]}" --json
+if command -v python3 >/dev/null; then
+  python3 - "$TMP/out" <<'PY' && ok || bad "bio --json keys or values wrong"
+import json, sys
+d = json.load(open(sys.argv[1]))
+for k in ("mu_a_epidermis", "mu_a_dermis", "mu_s_epidermis", "mu_s_dermis"):
+    assert len(d[k]) == 3 and all(v > 0 for v in d[k]), k
+assert d["melanin"] == 0.02 and d["blend"] == 0.5 and d["hemoglobin"] == 0.025 and d["oxygenation"] == 0.75
+# Eq. 4 at R: 0.02 * (0.5 * 22.150 + 0.5 * 8.875) + 0.98 * 0.02663
+assert abs(d["mu_a_epidermis"][0] - (0.02 * (0.5 * 22.150 + 0.5 * 8.875) + 0.98 * 0.02663)) < 1e-3
+assert abs(d["mu_s_dermis"][2] - 5.4101) < 5e-3
+PY
+fi
+expect_error 2 -- "${BIO[@]}" --bogus
+expect_error 2 -- "${BIO[@]}" --oxygenation
+expect_error 2 -- bio --melanin 1.5 --blend 0.5 --hemoglobin 0.025
+expect_error 2 -- bio --melanin nan --blend 0.5 --hemoglobin 0.025
+expect_error 2 -- bio --melanin abc --blend 0.5 --hemoglobin 0.025
+expect_error 2 -- bio --melanin 0.02 --blend -0.1 --hemoglobin 0.025
+expect_error 2 -- bio --melanin 0.02 --blend 0.5
+expect_error 2 -- "${BIO[@]}" --g 1
+expect_error 2 -- "${BIO[@]}" stray-argument
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
