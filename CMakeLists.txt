@@ -94,11 +94,30 @@ add_library(skin_io STATIC
   # --- io: images (begin)
   src/io/image.c
   src/io/exr_write.c
+  src/io/exr_header.c
   src/adapters/oiio_image.cpp
   # --- io: images (end)
 )
 target_include_directories(skin_io PUBLIC include PRIVATE src)
 target_link_libraries(skin_io PUBLIC skin_host PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore)
+
+# --- mesh (begin)
+# skin_mesh: skin meshes (OpenMesh adapter for OBJ/PLY/OFF), welding, checks, inner offset.
+add_library(skin_mesh STATIC
+  src/host/mesh.c
+  src/host/mesh_scan.c
+  src/adapters/openmesh_load.cpp
+)
+target_include_directories(skin_mesh PUBLIC include PRIVATE src)
+target_link_libraries(skin_mesh PUBLIC skin_host PRIVATE OpenMeshCore)
+# --- mesh (end)
+
+# skin_lut: the slab simulator (and later the LUT, inversion, regressor).
+add_library(skin_lut STATIC
+  lut/slab.c
+)
+target_include_directories(skin_lut PUBLIC include)
+target_link_libraries(skin_lut PUBLIC skin_kernel skin_host PRIVATE OpenMP::OpenMP_C)
 
 # ---------------------------------------------------------------- the CLI
 add_executable(skinvdb
@@ -106,9 +125,10 @@ add_executable(skinvdb
   src/cli/args.c
   src/cli/json_out.c
   src/cli/cmd_bio.c
+  src/cli/cmd_slab.c
 )
 target_include_directories(skinvdb PRIVATE src)
-target_link_libraries(skinvdb PRIVATE skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
+target_link_libraries(skinvdb PRIVATE skin_lut skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
 target_compile_definitions(skinvdb PRIVATE SKIN_SHARED_DIR="${SKIN_SHARED_DIR}")
 
 # ---------------------------------------------------------------- tests

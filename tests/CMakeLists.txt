@@ -19,6 +19,9 @@ skin_unit_test(test_tracking kernel/test_tracking.c skin_kernel)
 # --- tests: images (begin)
 skin_unit_test(test_image io/test_image.c skin_io)
 # --- tests: images (end)
+# --- mesh (begin)
+skin_unit_test(test_mesh host/test_mesh.c skin_mesh)
+# --- mesh (end)
 
 # Command-line behaviour: exit codes, one-line errors, no partial outputs.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:skinvdb>)

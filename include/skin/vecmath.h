@@ -10,12 +10,12 @@
 
 #include "skin/compat.h"
 
-typedef struct skin_vec3 {
+typedef struct skin_vec3_s {
     float x, y, z;
 } skin_vec3_t;
 
 /* One value per channel (R, G, B). Coefficients in mm⁻¹, weights unitless. */
-typedef struct skin_rgb {
+typedef struct skin_rgb_s {
     float v[SKIN_CHANNELS];
 } skin_rgb_t;
 

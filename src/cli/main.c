@@ -24,6 +24,7 @@ static void on_sigint(int sig)
 
 static const skin_command_t *const commands[] = {
     &skin_cmd_bio,
+    &skin_cmd_slab,
 };
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))
 

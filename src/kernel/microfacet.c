@@ -1,2 +1,261 @@
-/* placeholder: being written */
-typedef int skin_placeholder_microfacet_t;
+/*
+ * microfacet.c — the rough dielectric interface BSDF of the skin (see microfacet.h).
+ *
+ * Walter et al. 2007, in pbrt's convention (wo and wi point away from the surface, the
+ * local normal +z points out of the skin, eta = n_inside / n_outside):
+ *   reflection    f_r = D(m) G(wo, wi) F(wo.m) / (4 |wo.z| |wi.z|),  m = normalize(wo + wi)
+ *   transmission  f_t = D(m) G(wo, wi) (1 - F(wo.m)) |wi.m| |wo.m|
+ *                       / (|wo.z| |wi.z| (wi.m + wo.m / etap)^2)       [/ etap^2, radiance]
+ *                 m = normalize(wo + etap wi), etap = n_wi side / n_wo side  (Eq. 16, 21)
+ * with m turned to +z, and both wo and wi required on the front of m (wo.m and wo.z of
+ * one sign, wi.m and wi.z of one sign), which is Walter's chi+ and rules out the
+ * back-facing microfacets. The Jacobians of the half-vector maps are
+ * 1 / (4 |wo.m|) (reflection) and |wi.m| / (wi.m + wo.m / etap)^2 (refraction, Eq. 17).
+ * On transmission 1 - F comes from both cosines of the refraction pair (1 - r^2 =
+ * 4ab / (a + b)^2): the same value from either end, with nothing cancelling near the
+ * critical angle of m, so eval is reciprocal to float precision.
+ *
+ * The sampling weight f |wi.z| / pdf simplifies, for both lobes, to
+ * D(m) G |wo.m| / (|wo.z| pdf_m(m)) (times 1/etap^2 for radiance transmission): for GGX's
+ * visible normals that is G / G1(wo), for Beckmann's D(m) m.z it is G |wo.m| / (|wo.z| m.z).
+ * The test suite checks it against f |cos| / pdf and against an independent estimate.
+ *
+ * Invariants: every returned weight, pdf and f is finite and >= 0; a sample with flags 0
+ * has weight and pdf 0. No allocation, no I/O, no recursion.
+ */
+#include "skin/microfacet.h"
+
+/* ---------------------------------------------------------------- microfacet normals */
+
+/* Heitz 2018: stretch wo to the alpha = 1 configuration, sample the projected hemisphere
+ * as seen from it (a disk whose lower half is squashed), unstretch the normal. */
+static skin_vec3_t sample_ggx_visible_normal(float alpha, skin_vec3_t wo, float u1, float u2)
+{
+    float side = wo.z < 0.0f ? -1.0f : 1.0f; /* look from wo's side: visible normals face it */
+    skin_vec3_t v = skin_vec3_normalize(skin_vec3(side * alpha * wo.x, side * alpha * wo.y, side * wo.z));
+    float len2 = v.x * v.x + v.y * v.y;
+    skin_vec3_t t1 = len2 > 0.0f ? skin_vec3_scale(skin_vec3(-v.y, v.x, 0.0f), 1.0f / sqrtf(len2))
+                                 : skin_vec3(1.0f, 0.0f, 0.0f);
+    skin_vec3_t t2 = skin_vec3_cross(v, t1);
+    float r = sqrtf(u1);
+    float phi = 2.0f * SKIN_PI * u2;
+    float p1 = r * cosf(phi);
+    float p2 = r * sinf(phi);
+    float blend = 0.5f * (1.0f + v.z);
+    p2 = (1.0f - blend) * sqrtf(fmaxf(0.0f, 1.0f - p1 * p1)) + blend * p2;
+    float p3 = sqrtf(fmaxf(0.0f, 1.0f - p1 * p1 - p2 * p2));
+    skin_vec3_t h = skin_vec3_add(skin_vec3_add(skin_vec3_scale(t1, p1), skin_vec3_scale(t2, p2)),
+                                  skin_vec3_scale(v, p3));
+    return skin_vec3_normalize(skin_vec3(alpha * h.x, alpha * h.y, fmaxf(1e-6f, h.z)));
+}
+
+/* Walter et al. 2007, Eq. 28: tan^2(theta_m) = -alpha^2 ln(1 - u1), phi_m = 2 pi u2. */
+static skin_vec3_t sample_beckmann_normal(float alpha, float u1, float u2)
+{
+    float tan2 = -alpha * alpha * logf(1.0f - u1);
+    float cos_theta = 1.0f / sqrtf(1.0f + tan2);
+    float sin_theta = sqrtf(tan2) * cos_theta;
+    float phi = 2.0f * SKIN_PI * u2;
+    return skin_vec3(sin_theta * cosf(phi), sin_theta * sinf(phi), cos_theta);
+}
+
+skin_vec3_t skin_microfacet_sample_normal(skin_microfacet_distribution_t distribution, float alpha, skin_vec3_t wo,
+                                          float u1, float u2)
+{
+    if (distribution == SKIN_MICROFACET_GGX)
+        return sample_ggx_visible_normal(alpha, wo, u1, u2);
+    return sample_beckmann_normal(alpha, u1, u2);
+}
+
+/* pdf_normal from parts the caller already has: Λ(wo), D(m), wo.z and wo.m. */
+static float pdf_normal(skin_microfacet_distribution_t distribution, float lambda_o, float d, float cos_o, float dot_o,
+                        skin_vec3_t m)
+{
+    if (distribution == SKIN_MICROFACET_GGX)
+        return fabsf(dot_o) * d / ((1.0f + lambda_o) * fabsf(cos_o));
+    return d * m.z;
+}
+
+float skin_microfacet_pdf_normal(skin_microfacet_distribution_t distribution, float alpha, skin_vec3_t wo,
+                                 skin_vec3_t m)
+{
+    return pdf_normal(distribution, skin_microfacet_lambda(distribution, alpha, wo),
+                      skin_microfacet_d(distribution, alpha, m), wo.z, skin_vec3_dot(wo, m), m);
+}
+
+/* ---------------------------------------------------------------- set-up */
+
+skin_interface_t skin_interface_make(skin_microfacet_distribution_t distribution, float roughness, float ior_inside,
+                                     float ior_outside, skin_interface_mode_t mode)
+{
+    skin_interface_t bsdf;
+    SKIN_ASSERT(roughness >= 0.0f && roughness <= 1.0f);
+    SKIN_ASSERT(ior_inside > 0.0f && ior_outside > 0.0f);
+    bsdf.distribution = distribution;
+    bsdf.alpha = roughness;
+    bsdf.eta = ior_inside / ior_outside;
+    bsdf.mode = mode;
+    return bsdf;
+}
+
+skin_interface_t skin_interface_default(void)
+{
+    return skin_interface_make(SKIN_MICROFACET_BECKMANN, SKIN_INTERFACE_DEFAULT_ROUGHNESS, SKIN_INTERFACE_DEFAULT_IOR,
+                               1.0f, SKIN_INTERFACE_RADIANCE);
+}
+
+/* ---------------------------------------------------------------- evaluation */
+
+/* Fresnel transmittance 1 - F of a refraction pair about m from both cosines, |wo.m| and
+ * |wi.m| (etap = n_wi side / n_wo side), written as 1 - r^2 = 4ab / (a + b)^2 so nothing
+ * cancels where F -> 1. Symmetric in the pair, so eval stays reciprocal where the
+ * one-cosine form is ill-conditioned: from inside near the critical angle of m. */
+static float transmittance_refraction_pair(float cos_o, float cos_i, float etap)
+{
+    float parallel = etap * cos_o + cos_i, perpendicular = cos_o + etap * cos_i;
+    return 2.0f * etap * cos_o * cos_i * (1.0f / (parallel * parallel) + 1.0f / (perpendicular * perpendicular));
+}
+
+float skin_interface_eval_pdf(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3_t wi, float *pdf)
+{
+    *pdf = 0.0f;
+    float cos_o = wo.z, cos_i = wi.z;
+    if (skin_interface_is_specular(bsdf) || cos_o == 0.0f || cos_i == 0.0f)
+        return 0.0f;
+    int reflect = (cos_o > 0.0f) == (cos_i > 0.0f);
+    float etap = reflect ? 1.0f : (cos_o > 0.0f ? bsdf->eta : 1.0f / bsdf->eta);
+
+    /* the (generalised) half vector, turned to the outside */
+    skin_vec3_t m = skin_vec3_madd(wo, wi, etap);
+    float len2 = skin_vec3_dot(m, m);
+    if (len2 <= 0.0f)
+        return 0.0f;
+    m = skin_vec3_scale(m, (m.z < 0.0f ? -1.0f : 1.0f) / sqrtf(len2));
+    float dot_o = skin_vec3_dot(wo, m), dot_i = skin_vec3_dot(wi, m);
+    if (dot_o * cos_o <= 0.0f || dot_i * cos_i <= 0.0f)
+        return 0.0f; /* back-facing microfacet */
+
+    float d = skin_microfacet_d(bsdf->distribution, bsdf->alpha, m);
+    float lambda_o = skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wo);
+    float g = 1.0f / (1.0f + lambda_o + skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wi));
+    float pdf_m = pdf_normal(bsdf->distribution, lambda_o, d, cos_o, dot_o, m);
+    if (reflect) {
+        float fresnel = skin_fresnel_dielectric(dot_o, bsdf->eta);
+        *pdf = pdf_m / (4.0f * fabsf(dot_o)) * fresnel;
+        return d * g * fresnel / (4.0f * fabsf(cos_o * cos_i));
+    }
+    float denom = dot_i + dot_o / etap;
+    float denom2 = denom * denom;
+    if (denom2 <= 0.0f)
+        return 0.0f;
+    float transmit = transmittance_refraction_pair(fabsf(dot_o), fabsf(dot_i), etap);
+    *pdf = pdf_m * fabsf(dot_i) / denom2 * transmit;
+    float f = d * g * transmit * fabsf(dot_i * dot_o) / (fabsf(cos_o * cos_i) * denom2);
+    return bsdf->mode == SKIN_INTERFACE_RADIANCE ? f / (etap * etap) : f;
+}
+
+float skin_interface_eval(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3_t wi)
+{
+    float pdf;
+    return skin_interface_eval_pdf(bsdf, wo, wi, &pdf);
+}
+
+float skin_interface_pdf(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3_t wi)
+{
+    float pdf;
+    skin_interface_eval_pdf(bsdf, wo, wi, &pdf);
+    return pdf;
+}
+
+/* ---------------------------------------------------------------- sampling */
+
+static skin_interface_sample_t no_sample(void)
+{
+    skin_interface_sample_t s;
+    s.wi = skin_vec3(0.0f, 0.0f, 0.0f);
+    s.weight = 0.0f;
+    s.pdf = 0.0f;
+    s.eta = 1.0f;
+    s.flags = 0u;
+    return s;
+}
+
+/* Smooth interface: mirror reflection with probability F, Snell refraction otherwise. */
+static skin_interface_sample_t sample_specular(const skin_interface_t *bsdf, skin_vec3_t wo, float u3)
+{
+    skin_interface_sample_t s = no_sample();
+    float cos_t;
+    float fresnel = skin_fresnel_dielectric_cos_t(wo.z, bsdf->eta, &cos_t);
+    if (u3 < fresnel) {
+        s.wi = skin_vec3(-wo.x, -wo.y, wo.z);
+        s.weight = 1.0f;
+        s.pdf = fresnel;
+        s.flags = SKIN_INTERFACE_REFLECTION | SKIN_INTERFACE_SPECULAR;
+        return s;
+    }
+    float etap = wo.z > 0.0f ? bsdf->eta : 1.0f / bsdf->eta;
+    s.wi = skin_vec3(-wo.x / etap, -wo.y / etap, wo.z > 0.0f ? -cos_t : cos_t);
+    s.weight = bsdf->mode == SKIN_INTERFACE_RADIANCE ? 1.0f / (etap * etap) : 1.0f;
+    s.pdf = 1.0f - fresnel;
+    s.eta = etap;
+    s.flags = SKIN_INTERFACE_TRANSMISSION | SKIN_INTERFACE_SPECULAR;
+    return s;
+}
+
+skin_interface_sample_t skin_interface_sample(const skin_interface_t *bsdf, skin_vec3_t wo, float u1, float u2,
+                                              float u3)
+{
+    skin_interface_sample_t s = no_sample();
+    float cos_o = wo.z;
+    if (cos_o == 0.0f)
+        return s;
+    if (skin_interface_is_specular(bsdf))
+        return sample_specular(bsdf, wo, u3);
+
+    skin_vec3_t m = skin_microfacet_sample_normal(bsdf->distribution, bsdf->alpha, wo, u1, u2);
+    float dot_o = skin_vec3_dot(wo, m);
+    if (dot_o * cos_o <= 0.0f)
+        return s; /* Beckmann's D(m) m.z sampling can pick a normal wo cannot see */
+    float cos_t;
+    float fresnel = skin_fresnel_dielectric_cos_t(dot_o, bsdf->eta, &cos_t);
+    float etap = 1.0f;
+    skin_vec3_t wi;
+    if (u3 < fresnel) {
+        wi = skin_vec3_madd(skin_vec3_neg(wo), m, 2.0f * dot_o);
+        if (wi.z * cos_o <= 0.0f)
+            return s;
+        s.flags = SKIN_INTERFACE_REFLECTION | SKIN_INTERFACE_GLOSSY;
+    } else {
+        /* Snell about m: wi = -wo / etap + (|wo.m| / etap - cos_t) (+-m), on the far side */
+        float side = dot_o > 0.0f ? 1.0f : -1.0f;
+        etap = dot_o > 0.0f ? bsdf->eta : 1.0f / bsdf->eta;
+        wi = skin_vec3_madd(skin_vec3_scale(wo, -1.0f / etap), m, side * (fabsf(dot_o) / etap - cos_t));
+        if (wi.z * cos_o >= 0.0f)
+            return s;
+        s.flags = SKIN_INTERFACE_TRANSMISSION | SKIN_INTERFACE_GLOSSY;
+    }
+
+    float d = skin_microfacet_d(bsdf->distribution, bsdf->alpha, m);
+    float lambda_o = skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wo);
+    float g = 1.0f / (1.0f + lambda_o + skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wi));
+    float pdf_m = pdf_normal(bsdf->distribution, lambda_o, d, cos_o, dot_o, m);
+    /* D G |wo.m| / (|wo.z| pdf_m), simplified per sampler */
+    float weight = bsdf->distribution == SKIN_MICROFACET_GGX ? g * (1.0f + lambda_o)
+                                                             : g * fabsf(dot_o) / (fabsf(cos_o) * m.z);
+    if (s.flags & SKIN_INTERFACE_REFLECTION) {
+        s.pdf = pdf_m / (4.0f * fabsf(dot_o)) * fresnel;
+    } else {
+        float dot_i = skin_vec3_dot(wi, m);
+        float denom = dot_i + dot_o / etap;
+        float transmit = transmittance_refraction_pair(fabsf(dot_o), fabsf(dot_i), etap); /* as eval */
+        s.pdf = pdf_m * fabsf(dot_i) / (denom * denom) * transmit;
+        if (bsdf->mode == SKIN_INTERFACE_RADIANCE)
+            weight /= etap * etap;
+    }
+    if (!(s.pdf > 0.0f))
+        return no_sample();
+    s.wi = wi;
+    s.weight = weight;
+    s.eta = etap;
+    return s;
+}
