@@ -62,5 +62,7 @@ int skin_json_emit(skin_cli_t *cli, json_t *obj);
 /* ---------------------------------------------------------------- commands */
 extern const skin_command_t skin_cmd_bio;
 extern const skin_command_t skin_cmd_slab;
+extern const skin_command_t skin_cmd_merge;
+extern const skin_command_t skin_cmd_render;
 
 #endif

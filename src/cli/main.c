@@ -25,6 +25,8 @@ static void on_sigint(int sig)
 static const skin_command_t *const commands[] = {
     &skin_cmd_bio,
     &skin_cmd_slab,
+    &skin_cmd_render,
+    &skin_cmd_merge,
 };
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))
 

@@ -94,8 +94,10 @@ int skin_tracking_walker_next(skin_tracking_walker_t *w, skin_rng_t *rng, skin_t
             stats->truncated++;
             return 0;
         }
+        /* Exponential step: 1 - u is exact in float and lies in (0, 1], and logf is about
+         * twice as fast as log1pf here (the walk's single most expensive operation). */
         float u = skin_rng_uniform(rng);
-        float t = w->t - log1pf(-u) / w->mu;
+        float t = w->t - logf(1.0f - u) / w->mu;
         if (!(t < w->segment.t1)) {
             skin_tracking_walker_finish_segment(w);
             continue;

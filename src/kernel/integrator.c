@@ -1,0 +1,365 @@
+/*
+ * integrator.c — volumetric path tracing through two-layer skin (see integrator.h).
+ *
+ * One loop per camera sample. Each iteration either
+ *   - in air: finds the next surface (or the sky) and handles a surface vertex, or
+ *   - inside a skin object: casts to the nearest boundary, runs one free flight in the
+ *     current layer's medium up to it (tracking.h), and then either scatters (phase
+ *     function) or handles the boundary: the inner mesh switches layers, the outer mesh
+ *     is the interface seen from inside.
+ * Surface vertices do next-event estimation (one light sample, MIS with the BSDF's
+ * pdf, power heuristic) unless their BSDF is a delta lobe, and sample the BSDF to
+ * continue. Escaping rays pick up the infinite lights, MIS-weighted against the light
+ * sampling of the vertex they left. Volume vertices do no NEE: a light outside the skin
+ * is only reachable through the interface, where the surface vertex connects to it.
+ *
+ * Geometric normals come from the mesh (counter-clockwise from outside, so outward);
+ * the shading frame is the interpolated vertex normal, and a sample whose direction
+ * lands on the wrong geometric side for its lobe is dropped (no light leaks).
+ */
+#include "skin/integrator.h"
+
+#include <string.h>
+
+#include "skin/phase.h"
+
+/* Events after which a path is abandoned as a leak (never reached by sane scenes). */
+#define PATH_MAX_EVENTS (1u << 22)
+
+/* The state of one path (camera sample). */
+typedef struct path_state {
+    skin_vec3_t origin;     /* current ray origin, scene units */
+    skin_vec3_t dir;        /* current ray direction, unit */
+    skin_rgb_t throughput;  /* product of sampling weights so far, unitless */
+    int object;             /* -1 in air, else the skin object the path is inside */
+    int layer;              /* SKIN_LAYER_* while object >= 0 */
+    int channel;            /* per-channel estimator: the path's channel; -1 for spectral */
+    int bounces;            /* scattering events (surface and volume) so far */
+    int entered_skin;       /* 1 once the path refracted into skin: subsurface light */
+    int specular_path;      /* 1 when the first skin event was a reflection: specular light */
+    int first_hit_done;     /* normal/depth AOVs recorded */
+    float mis_pdf;          /* solid-angle pdf of the last BSDF sample; 0: camera or delta (no MIS) */
+} path_state_t;
+
+/* A ray-surface intersection with its frame. */
+typedef struct surface_hit {
+    float t;          /* ray parameter, scene units */
+    skin_vec3_t p;    /* position */
+    skin_vec3_t ng;   /* unit geometric normal, outward */
+    skin_vec3_t ns;   /* unit shading normal, outward hemisphere of ng */
+    int geom;         /* Embree geomID */
+    int prim;         /* triangle */
+} surface_hit_t;
+
+/* ---------------------------------------------------------------- ray casts */
+
+static int cast(const skin_kernel_data_t *kd, skin_vec3_t origin, skin_vec3_t dir, float t_far,
+                skin_render_stats_t *stats, surface_hit_t *hit)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRayHit rh;
+    memset(&rh, 0, sizeof rh);
+    rh.ray.org_x = origin.x;
+    rh.ray.org_y = origin.y;
+    rh.ray.org_z = origin.z;
+    rh.ray.dir_x = dir.x;
+    rh.ray.dir_y = dir.y;
+    rh.ray.dir_z = dir.z;
+    rh.ray.tnear = 0.0f;
+    rh.ray.tfar = t_far;
+    rh.ray.mask = 0xffffffffu;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(kd->scene, &context, &rh);
+    stats->rays++;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID)
+        return 0;
+    const skin_kernel_geom_t *g = &kd->geoms[rh.hit.geomID];
+    const skin_mesh_t *m = g->mesh;
+    const uint32_t *tri = m->triangles + 3 * rh.hit.primID;
+    skin_vec3_t p0 = m->positions[tri[0]], p1 = m->positions[tri[1]], p2 = m->positions[tri[2]];
+    float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+    hit->t = rh.ray.tfar;
+    hit->geom = (int)rh.hit.geomID;
+    hit->prim = (int)rh.hit.primID;
+    hit->p = skin_vec3(w * p0.x + u * p1.x + v * p2.x, w * p0.y + u * p1.y + v * p2.y, w * p0.z + u * p1.z + v * p2.z);
+    hit->ng = skin_vec3_normalize(skin_vec3_cross(skin_vec3_sub(p1, p0), skin_vec3_sub(p2, p0)));
+    skin_vec3_t n0 = m->normals[tri[0]], n1 = m->normals[tri[1]], n2 = m->normals[tri[2]];
+    skin_vec3_t ns = skin_vec3(w * n0.x + u * n1.x + v * n2.x, w * n0.y + u * n1.y + v * n2.y,
+                               w * n0.z + u * n1.z + v * n2.z);
+    ns = skin_vec3_normalize(ns);
+    hit->ns = skin_vec3_dot(ns, hit->ng) > 0.0f ? ns : hit->ng;
+    return 1;
+}
+
+/* 1 when nothing blocks the segment from p towards dir over distance (INFINITY: to the sky). */
+static int unoccluded(const skin_kernel_data_t *kd, skin_vec3_t p, skin_vec3_t dir, float distance,
+                      skin_render_stats_t *stats)
+{
+    struct RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    struct RTCRay ray;
+    memset(&ray, 0, sizeof ray);
+    ray.org_x = p.x;
+    ray.org_y = p.y;
+    ray.org_z = p.z;
+    ray.dir_x = dir.x;
+    ray.dir_y = dir.y;
+    ray.dir_z = dir.z;
+    ray.tnear = 0.0f;
+    ray.tfar = distance < INFINITY ? distance * (1.0f - 1e-4f) : INFINITY;
+    ray.mask = 0xffffffffu;
+    rtcOccluded1(kd->scene, &context, &ray);
+    stats->rays++;
+    return ray.tfar >= 0.0f; /* Embree sets tfar = -inf when occluded */
+}
+
+/* p pushed off the surface along ng to the side `dir` goes. */
+static skin_vec3_t spawn(const skin_kernel_data_t *kd, skin_vec3_t p, skin_vec3_t ng, skin_vec3_t dir)
+{
+    float side = skin_vec3_dot(dir, ng) > 0.0f ? 1.0f : -1.0f;
+    return skin_vec3_madd(p, ng, side * kd->settings.ray_epsilon);
+}
+
+/* ---------------------------------------------------------------- contributions */
+
+SKIN_DEVICE float power_heuristic(float a, float b)
+{
+    float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
+
+static void add_light(const path_state_t *path, skin_rgb_t contribution, skin_film_sample_t *out)
+{
+    out->beauty = skin_rgb_add(out->beauty, contribution);
+    if (path->entered_skin)
+        out->subsurface = skin_rgb_add(out->subsurface, contribution);
+    else if (path->specular_path)
+        out->specular = skin_rgb_add(out->specular, contribution);
+}
+
+/* Russian roulette and the depth cap after a scattering event; 0 ends the path. */
+static int survive(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t *rng)
+{
+    path->bounces++;
+    if (kd->settings.max_depth > 0 && path->bounces >= kd->settings.max_depth)
+        return 0;
+    if (path->bounces < kd->settings.rr_depth)
+        return 1;
+    float q = fminf(1.0f, skin_rgb_max(path->throughput));
+    if (!(q > 0.0f) || skin_rng_uniform(rng) >= q)
+        return 0;
+    path->throughput = skin_rgb_scale(path->throughput, 1.0f / q);
+    return 1;
+}
+
+/* ---------------------------------------------------------------- surfaces */
+
+/* Next-event estimation at a dielectric interface vertex: wo (local) is the way back. */
+static void interface_nee(const skin_kernel_data_t *kd, const path_state_t *path, const surface_hit_t *hit,
+                          const skin_frame_t *frame, const skin_interface_t *bsdf, skin_vec3_t wo, skin_rng_t *rng,
+                          skin_render_stats_t *stats, skin_film_sample_t *out)
+{
+    float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
+    skin_light_sample_t ls;
+    if (!skin_light_sample(kd->lights, hit->p, u1, u2, u3, &ls))
+        return;
+    /* Lights are outside every object: only directions into air can see them. */
+    if (skin_vec3_dot(ls.wi, hit->ng) <= 0.0f)
+        return;
+    skin_vec3_t wi = skin_frame_to_local(frame, ls.wi);
+    if (wi.z <= 0.0f)
+        return;
+    float bsdf_pdf;
+    float f = skin_interface_eval_pdf(bsdf, wo, wi, &bsdf_pdf);
+    if (!(f > 0.0f))
+        return;
+    if (!unoccluded(kd, spawn(kd, hit->p, hit->ng, ls.wi), ls.wi, ls.distance, stats))
+        return;
+    float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
+    float scale = f * wi.z * weight / ls.pdf;
+    add_light(path, skin_rgb_mul(path->throughput, skin_rgb_scale(ls.Li, scale)), out);
+}
+
+/* A dielectric interface (the skin's surface or a glass object). 0 ends the path. */
+static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, const surface_hit_t *hit,
+                           const skin_kernel_geom_t *geom, skin_rng_t *rng, skin_render_stats_t *stats,
+                           skin_film_sample_t *out)
+{
+    const skin_kernel_object_t *obj = &kd->objects[geom->object];
+    int from_outside = skin_vec3_dot(path->dir, hit->ng) < 0.0f;
+    skin_frame_t frame = skin_frame_from_normal(hit->ns);
+    skin_vec3_t wo = skin_frame_to_local(&frame, skin_vec3_neg(path->dir));
+    if ((wo.z > 0.0f) != from_outside) { /* shading normal disagrees: use the geometric one */
+        frame = skin_frame_from_normal(hit->ng);
+        wo = skin_frame_to_local(&frame, skin_vec3_neg(path->dir));
+    }
+    if (!skin_interface_is_specular(&obj->interface))
+        interface_nee(kd, path, hit, &frame, &obj->interface, wo, rng, stats, out);
+
+    float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
+    skin_interface_sample_t s = skin_interface_sample(&obj->interface, wo, u1, u2, u3);
+    if (!s.flags || !(s.weight > 0.0f))
+        return 0;
+    skin_vec3_t wi = skin_frame_to_world(&frame, s.wi);
+    int reflected = (s.flags & SKIN_INTERFACE_REFLECTION) != 0;
+    int goes_outside = skin_vec3_dot(wi, hit->ng) > 0.0f;
+    if (goes_outside != (reflected ? from_outside : !from_outside))
+        return 0; /* the shading frame sent it through the wrong side */
+    path->throughput = skin_rgb_scale(path->throughput, s.weight);
+    path->mis_pdf = (s.flags & SKIN_INTERFACE_SPECULAR) ? 0.0f : s.pdf;
+    if (geom->kind == SKIN_GEOM_SKIN_OUTER) {
+        if (!path->entered_skin && from_outside && reflected)
+            path->specular_path = 1;
+        if (!reflected) {
+            path->object = from_outside ? geom->object : -1;
+            path->layer = SKIN_LAYER_EPIDERMIS;
+            path->entered_skin |= from_outside;
+        }
+    }
+    path->origin = spawn(kd, hit->p, hit->ng, wi);
+    path->dir = wi;
+    return survive(kd, path, rng);
+}
+
+/* A Lambertian surface, seen from either side. 0 ends the path. */
+static int shade_diffuse(const skin_kernel_data_t *kd, path_state_t *path, const surface_hit_t *hit,
+                         const skin_kernel_geom_t *geom, skin_rng_t *rng, skin_render_stats_t *stats,
+                         skin_film_sample_t *out)
+{
+    const skin_kernel_object_t *obj = &kd->objects[geom->object];
+    float side = skin_vec3_dot(path->dir, hit->ng) < 0.0f ? 1.0f : -1.0f;
+    skin_vec3_t ng = skin_vec3_scale(hit->ng, side), ns = skin_vec3_scale(hit->ns, side);
+    skin_frame_t frame = skin_frame_from_normal(ns);
+
+    float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
+    skin_light_sample_t ls;
+    if (skin_light_sample(kd->lights, hit->p, u1, u2, u3, &ls)) {
+        float cos_i = skin_vec3_dot(ls.wi, ns);
+        if (cos_i > 0.0f && skin_vec3_dot(ls.wi, ng) > 0.0f &&
+            unoccluded(kd, spawn(kd, hit->p, ng, ls.wi), ls.wi, ls.distance, stats)) {
+            float bsdf_pdf = cos_i * SKIN_INV_PI;
+            float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
+            skin_rgb_t f = skin_rgb_scale(obj->albedo, SKIN_INV_PI * cos_i * weight / ls.pdf);
+            add_light(path, skin_rgb_mul(path->throughput, skin_rgb_mul(f, ls.Li)), out);
+        }
+    }
+    /* Cosine-weighted hemisphere: weight = albedo. */
+    float r = sqrtf(skin_rng_uniform(rng)), phi = 2.0f * SKIN_PI * skin_rng_uniform(rng);
+    skin_vec3_t local = skin_vec3(r * cosf(phi), r * sinf(phi), sqrtf(fmaxf(0.0f, 1.0f - r * r)));
+    skin_vec3_t wi = skin_frame_to_world(&frame, local);
+    if (skin_vec3_dot(wi, ng) <= 0.0f)
+        return 0;
+    path->throughput = skin_rgb_mul(path->throughput, obj->albedo);
+    path->mis_pdf = local.z * SKIN_INV_PI;
+    path->origin = spawn(kd, hit->p, ng, wi);
+    path->dir = wi;
+    return survive(kd, path, rng);
+}
+
+static int shade_surface(const skin_kernel_data_t *kd, path_state_t *path, const surface_hit_t *hit,
+                         skin_rng_t *rng, skin_render_stats_t *stats, skin_film_sample_t *out)
+{
+    const skin_kernel_geom_t *geom = &kd->geoms[hit->geom];
+    stats->surface_events++;
+    switch (geom->kind) {
+    case SKIN_GEOM_SKIN_OUTER:
+    case SKIN_GEOM_DIELECTRIC:
+        return shade_interface(kd, path, hit, geom, rng, stats, out);
+    case SKIN_GEOM_DIFFUSE:
+        return shade_diffuse(kd, path, hit, geom, rng, stats, out);
+    case SKIN_GEOM_SKIN_INNER:
+    default:
+        /* An inner surface seen from air (a fold of the offset mesh): pass through. */
+        path->origin = spawn(kd, hit->p, hit->ng, path->dir);
+        return 1;
+    }
+}
+
+/* ---------------------------------------------------------------- media */
+
+/* One flight inside the current skin layer. 0 ends the path. */
+static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t *rng,
+                       skin_render_stats_t *stats, skin_film_sample_t *out)
+{
+    surface_hit_t hit;
+    int has_hit = cast(kd, path->origin, path->dir, INFINITY, stats, &hit);
+    const skin_kernel_object_t *obj = &kd->objects[path->object];
+    const skin_medium_t *medium = &obj->layer[path->layer];
+    skin_tracking_ray_t ray = {path->origin, path->dir, 0.0f, has_hit ? hit.t : INFINITY};
+    skin_tracking_event_t ev;
+    if (path->channel >= 0) {
+        skin_tracking_per_channel(medium, &ray, path->channel, path->throughput, SKIN_TRACKING_ABSORB_WEIGHT, rng,
+                                  &stats->tracking, &ev);
+    } else {
+        skin_tracking_options_t opt = {SKIN_TRACKING_ABSORB_WEIGHT, 1};
+        skin_tracking_spectral(medium, &ray, path->throughput, &opt, rng, &stats->tracking, &ev);
+    }
+    path->throughput = ev.throughput;
+
+    if (ev.type == SKIN_TRACKING_SCATTER) {
+        stats->volume_events++;
+        skin_phase_t phase = skin_phase_make(ev.coef.g);
+        float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng);
+        path->origin = ev.p;
+        path->dir = skin_phase_sample(&phase, path->dir, u1, u2).d_out;
+        path->mis_pdf = 0.0f;
+        return survive(kd, path, rng);
+    }
+    if (ev.type != SKIN_TRACKING_ESCAPE)
+        return 0;
+    if (!has_hit) {
+        stats->leaks++;
+        return 0;
+    }
+    const skin_kernel_geom_t *geom = &kd->geoms[hit.geom];
+    if (geom->kind == SKIN_GEOM_SKIN_INNER && geom->object == path->object) {
+        /* Index-matched layer boundary: only the region changes. */
+        path->layer = skin_vec3_dot(path->dir, hit.ng) < 0.0f ? SKIN_LAYER_DERMIS : SKIN_LAYER_EPIDERMIS;
+        path->origin = spawn(kd, hit.p, hit.ng, path->dir);
+        return 1;
+    }
+    return shade_surface(kd, path, &hit, rng, stats, out);
+}
+
+/* ---------------------------------------------------------------- the path */
+
+void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, skin_rng_t *rng,
+                            skin_render_stats_t *stats, skin_film_sample_t *out)
+{
+    memset(out, 0, sizeof *out);
+    path_state_t path;
+    memset(&path, 0, sizeof path);
+    skin_camera_ray(&kd->camera, fx, fy, &path.origin, &path.dir);
+    path.object = -1;
+    path.channel = -1;
+    path.throughput = skin_rgb_splat(1.0f);
+    if (kd->settings.per_channel)
+        path.throughput = skin_tracking_per_channel_begin(rng, &path.channel);
+    stats->paths++;
+
+    for (uint32_t events = 0; events < PATH_MAX_EVENTS; ++events) {
+        if (path.object >= 0) {
+            if (!medium_step(kd, &path, rng, stats, out))
+                return;
+            continue;
+        }
+        surface_hit_t hit;
+        if (!cast(kd, path.origin, path.dir, INFINITY, stats, &hit)) {
+            float light_pdf = 0.0f;
+            skin_rgb_t L = skin_light_eval_infinite(kd->lights, path.dir, &light_pdf);
+            float weight = path.mis_pdf > 0.0f ? power_heuristic(path.mis_pdf, light_pdf) : 1.0f;
+            add_light(&path, skin_rgb_mul(path.throughput, skin_rgb_scale(L, weight)), out);
+            return;
+        }
+        if (!path.first_hit_done) {
+            path.first_hit_done = 1;
+            out->normal = hit.ns;
+            out->depth = hit.t;
+        }
+        if (!shade_surface(kd, &path, &hit, rng, stats, out))
+            return;
+    }
+    stats->leaks++;
+}
