@@ -85,6 +85,9 @@ add_library(skin_kernel STATIC
   src/kernel/medium.c
   src/kernel/tracking.c
   # --- kernel: medium + tracking (end)
+  # --- kernel: lights (begin)
+  src/kernel/light.c
+  # --- kernel: lights (end)
 )
 target_include_directories(skin_kernel PUBLIC include)
 target_link_libraries(skin_kernel PUBLIC m)
@@ -119,6 +122,41 @@ add_library(skin_lut STATIC
 target_include_directories(skin_lut PUBLIC include)
 target_link_libraries(skin_lut PUBLIC skin_kernel skin_host PRIVATE OpenMP::OpenMP_C)
 
+# skin_scene: scene.json → a validated scene description (jansson).
+add_library(skin_scene STATIC
+  # --- scene (begin)
+  src/host/scene_load.c
+  src/host/scene_read.c
+  # --- scene (end)
+)
+target_include_directories(skin_scene PUBLIC include)
+target_link_libraries(skin_scene PUBLIC skin_host PRIVATE PkgConfig::JANSSON)
+
+# skin_film: pixel accumulation, AOVs, EXR/PNG output of renders, merging partial renders.
+add_library(skin_film STATIC
+  # --- film (begin)
+  src/host/film.c
+  src/host/film_file.c
+  src/host/film_merge.c
+  # --- film (end)
+)
+target_include_directories(skin_film PUBLIC include)
+target_link_libraries(skin_film PUBLIC skin_io skin_host)
+
+# skin_render: what the renderer builds from a scene (lights, Embree scene, media) and runs.
+add_library(skin_render STATIC
+  # --- render: lights (begin)
+  src/host/envmap.c
+  src/host/envmap_studio.c
+  src/host/light_set.c
+  # --- render: lights (end)
+  src/host/shapes.c
+  src/host/render.c
+  src/kernel/integrator.c
+)
+target_include_directories(skin_render PUBLIC include PRIVATE src)
+target_link_libraries(skin_render PUBLIC skin_film skin_scene skin_mesh skin_kernel skin_io skin_host embree PRIVATE OpenMP::OpenMP_C)
+
 # ---------------------------------------------------------------- the CLI
 add_executable(skinvdb
   src/cli/main.c
@@ -126,9 +164,13 @@ add_executable(skinvdb
   src/cli/json_out.c
   src/cli/cmd_bio.c
   src/cli/cmd_slab.c
+  src/cli/cmd_render.c
+  # --- cli: merge (begin)
+  src/cli/cmd_merge.c
+  # --- cli: merge (end)
 )
 target_include_directories(skinvdb PRIVATE src)
-target_link_libraries(skinvdb PRIVATE skin_lut skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
+target_link_libraries(skinvdb PRIVATE skin_render skin_lut skin_film skin_scene skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
 target_compile_definitions(skinvdb PRIVATE SKIN_SHARED_DIR="${SKIN_SHARED_DIR}")
 
 # ---------------------------------------------------------------- tests

@@ -40,6 +40,13 @@
 
 SKIN_EXTERN_C_BEGIN
 
+/* Faces meeting at more than this angle (cos 60°) form a crease for shading normals. */
+#define SKIN_MESH_CREASE_COS 0.5
+/* The inner offset moves a vertex at most this many times the distance (sharp corners). */
+#define SKIN_MESH_OFFSET_MAX_SCALE 3.0f
+/* ... and only where some face leans more than acos(0.95) = 18° from the vertex normal. */
+#define SKIN_MESH_OFFSET_SMOOTH_COS 0.95
+
 /* Texture coordinates of one triangle corner. */
 typedef struct skin_uv {
     float u, v;
@@ -49,7 +56,10 @@ typedef struct skin_mesh {
     uint32_t vertex_count;       /* welded vertices */
     uint32_t triangle_count;
     skin_vec3_t *positions;      /* [vertex_count], scene units */
-    skin_vec3_t *normals;        /* [vertex_count], unit, outward, angle-weighted */
+    skin_vec3_t *normals;        /* [vertex_count], unit, outward, angle-weighted (offsets) */
+    skin_vec3_t *corner_normals; /* [3 * triangle_count], unit shading normals per corner: the
+                                    angle-weighted faces within SKIN_MESH_CREASE_COS of the
+                                    corner's face (sharp edges stay sharp) */
     uint32_t *triangles;         /* [3 * triangle_count], welded vertex indices, CCW from outside */
     skin_uv_t *uvs;              /* [3 * triangle_count], per corner; all zero if has_uvs == 0 */
     int has_uvs;                 /* 0 only when loaded with SKIN_MESH_ALLOW_NO_UVS from a file without */
@@ -106,8 +116,11 @@ skin_result_t skin_mesh_build(skin_context_t *ctx, const char *name, const float
 skin_result_t skin_mesh_check_closed(skin_context_t *ctx, const char *name, const skin_mesh_t *mesh, int allow_open);
 
 /*
- * The inner surface: each welded vertex moved by -distance along its normal (distance
- * in scene units; negative moves outwards). Topology, UVs and edge counts are copied,
+ * The inner surface: each welded vertex moved by -distance × s along its normal (distance
+ * in scene units; negative moves outwards), where s = 1 / min over its faces of
+ * (n_vertex · n_face), clamped to [1, SKIN_MESH_OFFSET_MAX_SCALE], at sharp vertices
+ * (a face leaning more than 18° from the normal) so every face plane there moves by the
+ * full distance ("even thickness": a box corner moves sqrt(3) × distance); s = 1 elsewhere. Topology, UVs and edge counts are copied,
  * normals and bounding box recomputed. `folded` (may be NULL) receives the number of
  * triangles the offset turned over (facing reversed, or an edge pointing backwards):
  * there it exceeded the local radius of curvature. SKIN_ERR_BAD_VALUE for a non-finite

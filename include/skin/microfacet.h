@@ -42,8 +42,24 @@
  * faces away from wo, or whose outgoing direction lands on the wrong side, are
  * absorbed (flags 0, weight 0), which is the energy single-scattering microfacets lose.
  *
+ * Multiple scattering (on by default, skin_interface_t.multiscatter = 1): light that
+ * meets the microsurface more than once is missing from the single-scattering lobes
+ * (from inside at 45-70 deg up to a fifth of it at roughness 0.35). Energy compensation
+ * after Kulla & Conty 2017 ("Revisiting physically based shading at Imageworks"),
+ * extended to refraction, adds separable, cosine-weighted lobes
+ *   reflection    f = c_R[s] (1 - E_s(|wo.z|)) (1 - E_s(|wi.z|))      (wi on wo's side s)
+ *   transmission  f = c_T[s] (1 - E_s(|wo.z|)) (1 - E_s'(|wi.z|))     [/ etap^2, radiance]
+ * where E_s(mu) is the single-scattering directional albedo (R + T, importance mode) for
+ * wo on side s, tabulated when the interface is made. The constants make the importance-
+ * mode albedo exactly 1 for every wo on both sides and keep the lobes reciprocal
+ * (derivation at the top of microfacet.c). multiscatter = 0 gives the plain single-
+ * scattering model (pbrt's and Mitsuba's rough dielectric) for comparison. The smooth
+ * limit conserves energy already and is unchanged.
+ *
  * Units: directions unitless, f and pdf per steradian. Kernel code: no allocation, no
  * I/O; the distribution pieces and Fresnel are SKIN_DEVICE, the BSDF in microfacet.c.
+ * skin_interface_make (through skin_interface_precompute) integrates the albedo tables
+ * on the host, ~30 ms: make one interface per object, never per hit.
  */
 #ifndef SKIN_MICROFACET_H
 #define SKIN_MICROFACET_H
@@ -56,6 +72,10 @@ SKIN_EXTERN_C_BEGIN
 #define SKIN_INTERFACE_DEFAULT_ROUGHNESS 0.35f /* skin oil (SPEC §4) */
 #define SKIN_INTERFACE_DEFAULT_IOR 1.4f        /* epidermis and dermis (SPEC §3) */
 #define SKIN_INTERFACE_SMOOTH_ALPHA 1e-3f      /* below: specular delta lobes */
+/* Nodes of each albedo table: mu_k = sin^2(pi k / (2 (N - 1))), k = 0 .. N - 1, dense
+ * towards grazing (features as narrow as alpha) and normal incidence (where E goes as
+ * sqrt(1 - mu)); linear interpolation between them is good to ~2e-4. */
+#define SKIN_INTERFACE_ALBEDO_NODES 128
 
 typedef enum skin_microfacet_distribution {
     SKIN_MICROFACET_BECKMANN = 0, /* D = exp(-tan^2/a^2) / (pi a^2 cos^4), the default */
@@ -75,12 +95,30 @@ enum skin_interface_flag {
     SKIN_INTERFACE_GLOSSY = 8u        /* rough lobe: pdf per steradian */
 };
 
-/* The interface parameters; plain data, made by skin_interface_make, read-only after. */
+/* The energy-compensation data of one interface, written by skin_interface_precompute.
+ * Index s of each pair: 0 for wo outside (wo.z > 0), 1 for wo inside. Transport-mode
+ * independent (everything is in importance mode; radiance transmission divides by etap^2
+ * as the single-scattering lobe does). */
+typedef struct skin_interface_energy_s {
+    float albedo[2][SKIN_INTERFACE_ALBEDO_NODES]; /* E_s(mu_k): single-scattering R + T, [0, 1] */
+    float albedo_average[2]; /* Eavg_s = 2 ∫ E_s(mu) mu dmu of the interpolated table */
+    float fresnel_average;   /* Favg = 2 ∫ F(mu) mu dmu, smooth interface lit from outside */
+    float reflect[2];        /* c_R[s], per steradian: compensation reflection on side s */
+    float transmit[2];       /* c_T[s], per steradian, importance: compensation transmission from s */
+    float transmit_share[2]; /* t_s = c_T[s] pi (1 - Eavg_s'): transmitted part of side s's compensation */
+} skin_interface_energy_t;
+
+/* The interface parameters; plain data, made by skin_interface_make, read-only after
+ * (except mode and multiscatter, which the tables do not depend on: a caller may copy an
+ * interface and change them; after changing distribution, alpha or eta by hand, call
+ * skin_interface_precompute again). */
 typedef struct skin_interface_s {
     skin_microfacet_distribution_t distribution; /* Beckmann or GGX */
     float alpha;                                 /* microfacet alpha = roughness, [0, 1] */
     float eta;                                   /* n_inside / n_outside, > 0 */
     skin_interface_mode_t mode;                  /* radiance (camera paths) or importance */
+    int multiscatter;                            /* 1 (default): add the compensation lobes; 0: single */
+    skin_interface_energy_t energy;              /* tables and constants of the compensation */
 } skin_interface_t;
 
 /* One sampled scattering at the interface. */
@@ -189,13 +227,26 @@ float skin_microfacet_pdf_normal(skin_microfacet_distribution_t distribution, fl
 /* ---------------------------------------------------------------- the interface BSDF */
 
 /* The interface for a distribution, a roughness in [0, 1] (alpha = roughness), the
- * indices of refraction inside (skin) and outside (air), both > 0, and a transport mode.
+ * indices of refraction inside (skin) and outside (air), both > 0, and a transport mode,
+ * with multiscatter = 1 and its tables computed (skin_interface_precompute, ~30 ms).
  * Ranges are the host's to validate; asserted here. */
 skin_interface_t skin_interface_make(skin_microfacet_distribution_t distribution, float roughness, float ior_inside,
                                      float ior_outside, skin_interface_mode_t mode);
 
-/* SPEC defaults: Beckmann, roughness 0.35, skin 1.4 under air 1.0, radiance mode. */
+/* SPEC defaults: Beckmann, roughness 0.35, skin 1.4 under air 1.0, radiance mode,
+ * multiple-scattering compensation on. */
 skin_interface_t skin_interface_default(void);
+
+/* Host side: fill bsdf->energy from its distribution, alpha and eta. The albedo E_s(mu_k)
+ * of every node is integrated deterministically over microfacet normals (Gauss-Legendre
+ * panels split where the integrand has kinks; ~1e-4 absolute); a smooth interface gets
+ * E = 1 and no compensation. Deterministic: the same inputs give the same bits. */
+void skin_interface_precompute(skin_interface_t *bsdf);
+
+/* The tabulated single-scattering directional albedo E(wo) (R + T, importance mode) for
+ * a direction with cosine cos_o (> 0 outside, < 0 inside), linearly interpolated; 1 for a
+ * smooth interface. A table lookup: cheap enough per sample. */
+float skin_interface_single_albedo(const skin_interface_t *bsdf, float cos_o);
 
 /* Non-zero when the interface is smooth (delta lobes only: eval and pdf are 0, no MIS). */
 SKIN_DEVICE int skin_interface_is_specular(const skin_interface_t *bsdf)
@@ -214,7 +265,11 @@ float skin_interface_pdf(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3
 float skin_interface_eval_pdf(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3_t wi, float *pdf);
 
 /* Sample wi for wo from three uniforms in [0, 1): u1, u2 pick the microfacet normal
- * (unused when smooth), u3 chooses reflection (u3 < F) or transmission. */
+ * (unused when smooth), u3 chooses reflection (u3 < F) or transmission. With
+ * multiscatter, u3 < 1 - E(wo) picks the compensation lobes instead (u3 rescaled then
+ * chooses reflection or transmission by their energy shares, u1, u2 a cosine-weighted
+ * direction); pdf is the mixture of both strategies, as skin_interface_pdf returns it,
+ * and weight = f |cos(theta_i)| / pdf with f the full BSDF. */
 skin_interface_sample_t skin_interface_sample(const skin_interface_t *bsdf, skin_vec3_t wo, float u1, float u2,
                                               float u3);
 

@@ -94,6 +94,10 @@ typedef struct skin_object_desc {
     int distribution;                 /* skin_microfacet_distribution_t, default Beckmann */
     double g;                         /* default 0 */
     double melanin, blend, hemoglobin, oxygenation; /* homogeneous mode */
+    /* homogeneous mode: optical coefficients in mm⁻¹ (R, G, B) that replace the
+     * biophysical model's for that layer and quantity; NaN when not given. mu_s is the
+     * scattering coefficient (not reduced). */
+    double mu_a_epidermis[3], mu_s_epidermis[3], mu_a_dermis[3], mu_s_dermis[3];
     char coefficients[SKIN_SCENE_PATH_MAX]; /* uv mode: coefficient EXR; "" if none */
     char volume[SKIN_SCENE_PATH_MAX];       /* voxel mode: .nvdb; "" if none */
     char normal_map[SKIN_SCENE_PATH_MAX];   /* optional tangent-space normal map; "" if none */

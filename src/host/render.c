@@ -136,6 +136,16 @@ static skin_result_t build_skin_media(skin_context_t *ctx, const skin_scene_desc
     skin_result_t r = skin_bio_compute(ctx, &bp, &optics);
     if (r != SKIN_OK)
         return skin_error(ctx, r, "%s: objects[%d]: %s", scene->path, index, ctx->message);
+    for (int c = 0; c < 3; ++c) {
+        if (!isnan(o->mu_a_epidermis[c]))
+            optics.mu_a_epidermis[c] = o->mu_a_epidermis[c];
+        if (!isnan(o->mu_s_epidermis[c]))
+            optics.mu_s_epidermis[c] = o->mu_s_epidermis[c];
+        if (!isnan(o->mu_a_dermis[c]))
+            optics.mu_a_dermis[c] = o->mu_a_dermis[c];
+        if (!isnan(o->mu_s_dermis[c]))
+            optics.mu_s_dermis[c] = o->mu_s_dermis[c];
+    }
     skin_medium_init_homogeneous(&ko->layer[SKIN_LAYER_EPIDERMIS], rgb_scaled(optics.mu_a_epidermis, scene->unit_mm),
                                  rgb_scaled(optics.mu_s_epidermis, scene->unit_mm), (float)o->g);
     skin_medium_init_homogeneous(&ko->layer[SKIN_LAYER_DERMIS], rgb_scaled(optics.mu_a_dermis, scene->unit_mm),

@@ -85,7 +85,8 @@ static int cast(const skin_kernel_data_t *kd, skin_vec3_t origin, skin_vec3_t di
     hit->prim = (int)rh.hit.primID;
     hit->p = skin_vec3(w * p0.x + u * p1.x + v * p2.x, w * p0.y + u * p1.y + v * p2.y, w * p0.z + u * p1.z + v * p2.z);
     hit->ng = skin_vec3_normalize(skin_vec3_cross(skin_vec3_sub(p1, p0), skin_vec3_sub(p2, p0)));
-    skin_vec3_t n0 = m->normals[tri[0]], n1 = m->normals[tri[1]], n2 = m->normals[tri[2]];
+    const skin_vec3_t *corner = m->corner_normals + 3 * rh.hit.primID;
+    skin_vec3_t n0 = corner[0], n1 = corner[1], n2 = corner[2];
     skin_vec3_t ns = skin_vec3(w * n0.x + u * n1.x + v * n2.x, w * n0.y + u * n1.y + v * n2.y,
                                w * n0.z + u * n1.z + v * n2.z);
     ns = skin_vec3_normalize(ns);
@@ -147,7 +148,11 @@ static int survive(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t 
         return 0;
     if (path->bounces < kd->settings.rr_depth)
         return 1;
-    float q = fminf(1.0f, skin_rgb_max(path->throughput));
+    /* Radiance inside a medium of index n is n² times the radiance it leaves as, and a
+     * camera path carries that 1/n² in its throughput until it exits: judge the path by
+     * what it will bring back, or roulette would kill half the paths inside skin. */
+    float eta = path->object >= 0 ? kd->objects[path->object].interface.eta : 1.0f;
+    float q = fminf(1.0f, skin_rgb_max(path->throughput) * eta * eta);
     if (!(q > 0.0f) || skin_rng_uniform(rng) >= q)
         return 0;
     path->throughput = skin_rgb_scale(path->throughput, 1.0f / q);
@@ -200,13 +205,20 @@ static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, con
 
     float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
     skin_interface_sample_t s = skin_interface_sample(&obj->interface, wo, u1, u2, u3);
-    if (!s.flags || !(s.weight > 0.0f))
-        return 0;
     skin_vec3_t wi = skin_frame_to_world(&frame, s.wi);
     int reflected = (s.flags & SKIN_INTERFACE_REFLECTION) != 0;
-    int goes_outside = skin_vec3_dot(wi, hit->ng) > 0.0f;
-    if (goes_outside != (reflected ? from_outside : !from_outside))
-        return 0; /* the shading frame sent it through the wrong side */
+    if (s.flags && (skin_vec3_dot(wi, hit->ng) > 0.0f) != (reflected ? from_outside : !from_outside)) {
+        /* The shading frame sent the sample through the wrong side of the actual surface:
+         * sample again (same numbers) about the geometric normal, which never does, so a
+         * smooth interface keeps every bit of energy. */
+        frame = skin_frame_from_normal(hit->ng);
+        wo = skin_frame_to_local(&frame, skin_vec3_neg(path->dir));
+        s = skin_interface_sample(&obj->interface, wo, u1, u2, u3);
+        wi = skin_frame_to_world(&frame, s.wi);
+        reflected = (s.flags & SKIN_INTERFACE_REFLECTION) != 0;
+    }
+    if (!s.flags || !(s.weight > 0.0f))
+        return 0;
     path->throughput = skin_rgb_scale(path->throughput, s.weight);
     path->mis_pdf = (s.flags & SKIN_INTERFACE_SPECULAR) ? 0.0f : s.pdf;
     if (geom->kind == SKIN_GEOM_SKIN_OUTER) {

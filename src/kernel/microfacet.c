@@ -20,6 +20,42 @@
  * visible normals that is G / G1(wo), for Beckmann's D(m) m.z it is G |wo.m| / (|wo.z| m.z).
  * The test suite checks it against f |cos| / pdf and against an independent estimate.
  *
+ * Multiple-scattering compensation (Kulla & Conty 2017, extended to refraction).
+ * Notation: side o = outside (n = 1), side i = inside (n = eta); E_o(mu), E_i(mu) the
+ * single-scattering albedos R + T (importance mode) for wo on that side at |wo.z| = mu;
+ * L_s(mu) = 1 - E_s(mu) the lost part; Lavg_s = 2 ∫ L_s(mu) mu dmu = 1 - Eavg_s, so that
+ * ∫ L_s(|w.z|) |w.z| dw over a hemisphere = pi Lavg_s. Importance-mode lobes
+ *   f(wo, wi) = c_R[s] L_s(mu_o) L_s(mu_i)        wo, wi both on side s
+ *   f(wo, wi) = c_T[s] L_s(mu_o) L_s'(mu_i)       wo on s, wi on the other side s'
+ * (1) Energy, wo outside: ∫ f |wi.z| dwi = L_o(mu_o) [c_R[o] pi Lavg_o + c_T[o] pi Lavg_i],
+ *     which must equal the missing L_o(mu_o) for every mu_o:
+ *       c_R[o] pi Lavg_o + c_T[o] pi Lavg_i = 1;   inside:  c_R[i] pi Lavg_i + c_T[i] pi Lavg_o = 1.
+ * (2) Reciprocity. Radiance mode is f_rad = f_imp n_wo^2 / n_wi^2 (the 1/etap^2 of a
+ *     transmission), and f_rad(wo, wi) / n_wo^2 = f_rad(wi, wo) / n_wi^2 becomes
+ *     f_imp(wo, wi) / n_wi^2 = f_imp(wi, wo) / n_wo^2; with wo outside, wi inside:
+ *       c_T[o] / eta^2 = c_T[i].
+ *     Reflection lobes are symmetric products, reciprocal as they stand.
+ * (3) One free parameter is left: the transmitted share of the compensated energy from
+ *     outside, t_o = c_T[o] pi Lavg_i. Physics: light that has bounced between microfacets
+ *     leaves them in a spread of directions and crosses like diffuse light, so
+ *     t_o = 1 - Favg, with Favg = 2 ∫ F(mu) mu dmu the smooth interface's hemispherical
+ *     reflectance from outside (0.068 for eta = 1.4). Then
+ *       c_T[o] = t_o / (pi Lavg_i),  c_R[o] = (1 - t_o) / (pi Lavg_o),
+ *       c_T[i] = c_T[o] / eta^2,     t_i = c_T[i] pi Lavg_o = t_o Lavg_o / (eta^2 Lavg_i),
+ *       c_R[i] = (1 - t_i) / (pi Lavg_i).
+ *     Signs: c_T, c_R[o] >= 0 for 0 <= t_o <= 1; c_R[i] >= 0 needs t_i <= 1, i.e.
+ *     t_o <= eta^2 Lavg_i / Lavg_o. Skin has Lavg_i > Lavg_o (TIR makes the inside lose
+ *     more), so it holds by far (t_i = 0.16 at the defaults); otherwise t_o is clamped
+ *     there and the inside lobe is all transmission. A side that loses nothing (Lavg ~ 0:
+ *     a nearly smooth interface) gets zero lobes towards it.
+ * Both E tables are integrated once per interface (skin_interface_precompute) and
+ * interpolated linearly; Lavg is the integral of that interpolant, so (1) holds for the
+ * interpolated table exactly and the remaining error is the table's, ~2e-4.
+ * Sampling mixes the two strategies with the probability 1 - E(wo) of the compensation,
+ * which is its exact share of the albedo: the compensation then picks transmission with
+ * probability t_s and a cosine-weighted direction, and pdf and weight are those of the
+ * mixture, so sample, pdf and eval agree and MIS stays exact.
+ *
  * Invariants: every returned weight, pdf and f is finite and >= 0; a sample with flags 0
  * has weight and pdf 0. No allocation, no I/O, no recursion.
  */

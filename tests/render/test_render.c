@@ -1,0 +1,192 @@
+/*
+ * test_render.c — the path tracer end to end on small scenes (SPEC §6, §9).
+ *
+ *   - white furnace: a non-absorbing closed skin object under a uniform sky returns the
+ *     sky in every pixel (index-matched; smooth ior 1.4; rough ior 1.4);
+ *   - the large box's centre patch, seen from above by an orthographic camera under a
+ *     uniform sky, reproduces the slab simulator's Rd (reciprocity, SPEC §7);
+ *   - determinism: one and two threads give bit-identical pixel sums; a crop equals
+ *     the same window of the full frame.
+ * Monte Carlo tolerances: 4 estimated standard errors (from the film's own variance).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "harness.h"
+#include "skin/render.h"
+#include "skin/slab.h"
+
+/* Render a scene given as JSON text into a new film. */
+static skin_film_t *render_text(const char *json, int threads, const skin_film_crop_t *crop,
+                                skin_render_summary_t *summary)
+{
+    skin_context_t ctx = {0};
+    ctx.quiet = 1;
+    skin_scene_desc_t scene;
+    if (!SKIN_CHECK(skin_scene_parse(&ctx, "test.json", ".", json, &scene) == SKIN_OK)) {
+        SKIN_NOTE("%s", ctx.message);
+        return NULL;
+    }
+    skin_render_options_t opt = skin_render_options_default();
+    opt.threads = threads;
+    skin_render_t *r = NULL;
+    skin_film_t *film = NULL;
+    skin_film_crop_t full = {0, 0, scene.camera.width_px, scene.camera.height_px};
+    if (SKIN_CHECK(skin_render_create(&ctx, &scene, &opt, &r) == SKIN_OK) &&
+        SKIN_CHECK(skin_film_create(&ctx, scene.camera.width_px, scene.camera.height_px, crop ? crop : &full,
+                                    &film) == SKIN_OK))
+        SKIN_CHECK(skin_render_run(&ctx, r, film, summary) == SKIN_OK);
+    else
+        SKIN_NOTE("%s", ctx.message);
+    skin_render_destroy(&r);
+    skin_scene_desc_destroy(&scene);
+    return film;
+}
+
+/* Mean and standard error of beauty channel c over the window, from per-pixel estimates. */
+static void window_mean(const skin_film_t *film, int x0, int y0, int x1, int y1, int c, int subsurface, double *mean,
+                        double *err)
+{
+    double sum = 0.0, var = 0.0;
+    int n = 0;
+    for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+            skin_film_estimate_t e;
+            skin_film_estimate(film, x, y, &e);
+            sum += subsurface ? e.subsurface[c] : e.beauty[c];
+            var += e.variance[c];
+            ++n;
+        }
+    *mean = sum / n;
+    *err = sqrt(var) / n;
+}
+
+#define FURNACE_SCENE                                                                                               \
+    "{\"unit_mm\": 10, \"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"fov\": 30, \"resolution\": [24, 24]},"  \
+    " \"lights\": [{\"type\": \"background\", \"radiance\": [1, 1, 1]}],"                                            \
+    " \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 32},"   \
+    "   \"ior\": %s, \"roughness\": %s, \"thickness_mm\": 0.5,"                                                       \
+    "   \"mu_a_epidermis\": [0, 0, 0], \"mu_s_epidermis\": %s,"                                                     \
+    "   \"mu_a_dermis\": [0, 0, 0], \"mu_s_dermis\": %s}],"                                                         \
+    " \"integrator\": {\"spp\": %d, \"seed\": 7, \"max_depth\": 0}}"
+
+/* exact: grey scattering, so every path's throughput stays 1 and each pixel is the sky;
+ * otherwise chromatic scattering (spectral tracking weights vary) and a 4σ test. */
+static void furnace(const char *ior, const char *roughness, int spp, int exact)
+{
+    char json[2048];
+    const char *mus_e = exact ? "[3, 3, 3]" : "[2, 3, 4]", *mus_d = exact ? "[1.5, 1.5, 1.5]" : "[1, 1.5, 2]";
+    snprintf(json, sizeof json, FURNACE_SCENE, ior, roughness, mus_e, mus_d, spp);
+    skin_render_summary_t summary;
+    skin_film_t *film = render_text(json, 2, NULL, &summary);
+    if (!film)
+        return;
+    double worst = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        double mean, err;
+        window_mean(film, 6, 6, 18, 18, c, 0, &mean, &err); /* on the sphere */
+        SKIN_NOTE("furnace ior %s roughness %s channel %d: %.5f ± %.5f", ior, roughness, c, mean, err);
+        SKIN_CHECK_NEAR(mean, 1.0, exact ? 1e-4 : 4.0 * err + 1e-4);
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x) {
+                skin_film_estimate_t e;
+                skin_film_estimate(film, x, y, &e);
+                worst = fmax(worst, fabs(e.beauty[c] - 1.0));
+            }
+    }
+    if (exact)
+        SKIN_CHECK(worst < 1e-3); /* every path returns exactly the sky */
+    SKIN_CHECK(summary.stats.leaks == 0);
+    SKIN_CHECK(summary.stats.volume_events > 0);
+    skin_film_destroy(&film);
+}
+
+static void test_white_furnace(void)
+{
+    furnace("1.0", "0.35", 4, 1);  /* index-matched: the surface does nothing */
+    furnace("1.4", "0", 4, 1);     /* smooth Fresnel: R + T/eta^2 weights, exact per path */
+    furnace("1.0", "0.35", 64, 0); /* chromatic media: spectral tracking on average */
+    furnace("1.4", "0.35", 64, 0); /* rough interface (multiple-scattering compensated) */
+}
+
+static void test_box_matches_slab(void)
+{
+    /* A 60 mm box (scene unit = 1 mm), viewed straight down its top face. */
+    const char *json =
+        "{\"unit_mm\": 1, \"camera\": {\"type\": \"orthographic\", \"from\": [0, 10, 0], \"to\": [0, 0, 0],"
+        " \"up\": [0, 0, -1], \"width\": 2, \"resolution\": [8, 8]},"
+        " \"lights\": [{\"type\": \"background\", \"radiance\": [1, 1, 1]}],"
+        " \"objects\": [{\"type\": \"skin\", \"box\": {\"min\": [-30, -60, -30], \"max\": [30, 0, 30]},"
+        "   \"melanin\": 0.02, \"blend\": 0.5, \"hemoglobin\": 0.025, \"ior\": 1.4, \"roughness\": 0.35}],"
+        " \"integrator\": {\"spp\": 256, \"seed\": 3}}";
+    skin_render_summary_t summary;
+    skin_film_t *film = render_text(json, 2, NULL, &summary);
+    if (!film)
+        return;
+    skin_context_t ctx = {0};
+    skin_slab_params_t p = skin_slab_params_default();
+    const double mua_e[3] = {0.336351, 0.841254, 2.05855}, mus_e[3] = {4.64838, 6.20137, 8.05839};
+    const double mua_d[3] = {0.0348911, 0.718342, 3.30917}, mus_d[3] = {2.93292, 4.04214, 5.41014};
+    memcpy(p.mu_a_epidermis, mua_e, sizeof mua_e);
+    memcpy(p.mu_s_epidermis, mus_e, sizeof mus_e);
+    memcpy(p.mu_a_dermis, mua_d, sizeof mua_d);
+    memcpy(p.mu_s_dermis, mus_d, sizeof mus_d);
+    p.paths = 100000;
+    p.threads = 2;
+    skin_slab_result_t slab;
+    SKIN_CHECK(skin_slab_run(&ctx, &p, &slab) == SKIN_OK);
+    for (int c = 0; c < 3; ++c) {
+        double mean, err;
+        window_mean(film, 0, 0, 8, 8, c, 1, &mean, &err);
+        double sigma = sqrt(err * err + slab.rd_stderr[c] * slab.rd_stderr[c]);
+        SKIN_NOTE("box centre subsurface channel %d: %.5f ± %.5f, slab Rd %.5f ± %.5f", c, mean, err, slab.rd[c],
+                  slab.rd_stderr[c]);
+        SKIN_CHECK_NEAR(mean, slab.rd[c], 4.0 * sigma);
+    }
+    skin_film_destroy(&film);
+}
+
+#define SMALL_SCENE                                                                                                 \
+    "{\"unit_mm\": 10, \"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"fov\": 30, \"resolution\": [40, 24]},"  \
+    " \"lights\": [{\"type\": \"background\", \"radiance\": [0.3, 0.3, 0.3]},"                                       \
+    "   {\"type\": \"directional\", \"direction\": [-0.3, -0.5, -1], \"irradiance\": [2, 2, 2]}],"                 \
+    " \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 24},"   \
+    "   \"melanin\": 0.05, \"blend\": 0.7, \"hemoglobin\": 0.03}],"                                                  \
+    " \"integrator\": {\"spp\": 3, \"seed\": 11}}"
+
+static void test_determinism_and_crop(void)
+{
+    skin_render_summary_t s1, s2, s3;
+    skin_film_t *one = render_text(SMALL_SCENE, 1, NULL, &s1);
+    skin_film_t *two = render_text(SMALL_SCENE, 2, NULL, &s2);
+    skin_film_crop_t crop = {7, 5, 29, 19};
+    skin_film_t *part = render_text(SMALL_SCENE, 2, &crop, &s3);
+    if (!one || !two || !part) {
+        skin_film_destroy(&one);
+        skin_film_destroy(&two);
+        skin_film_destroy(&part);
+        return;
+    }
+    SKIN_CHECK(memcmp(one->pixels, two->pixels, sizeof *one->pixels * (size_t)(one->width * one->height)) == 0);
+    int same = 1;
+    for (int y = crop.y0; y < crop.y1; ++y)
+        for (int x = crop.x0; x < crop.x1; ++x)
+            same &= memcmp(skin_film_pixel(one, x, y), skin_film_pixel(part, x, y), sizeof(skin_film_pixel_t)) == 0;
+    SKIN_CHECK(same);
+    SKIN_CHECK(s1.spp == 3 && s3.spp == 3);
+    skin_film_estimate_t e;
+    skin_film_estimate(one, 20, 12, &e);
+    SKIN_CHECK(e.beauty[0] > 0.0 && e.beauty[0] > e.beauty[2]); /* skin reflects more red than blue */
+    skin_film_destroy(&one);
+    skin_film_destroy(&two);
+    skin_film_destroy(&part);
+}
+
+int main(void)
+{
+    SKIN_RUN(test_white_furnace);
+    SKIN_RUN(test_box_matches_slab);
+    SKIN_RUN(test_determinism_and_crop);
+    return skin_test_finish();
+}
