@@ -165,6 +165,7 @@ add_executable(skinvdb
   src/cli/cmd_bio.c
   src/cli/cmd_slab.c
   src/cli/cmd_render.c
+  src/cli/cmd_envmap.c
   # --- cli: merge (begin)
   src/cli/cmd_merge.c
   # --- cli: merge (end)

@@ -64,5 +64,6 @@ extern const skin_command_t skin_cmd_bio;
 extern const skin_command_t skin_cmd_slab;
 extern const skin_command_t skin_cmd_merge;
 extern const skin_command_t skin_cmd_render;
+extern const skin_command_t skin_cmd_envmap;
 
 #endif

@@ -26,6 +26,7 @@ static const skin_command_t *const commands[] = {
     &skin_cmd_bio,
     &skin_cmd_slab,
     &skin_cmd_render,
+    &skin_cmd_envmap,
     &skin_cmd_merge,
 };
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))
