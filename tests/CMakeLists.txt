@@ -21,6 +21,7 @@ skin_unit_test(test_image io/test_image.c skin_io)
 # --- tests: images (end)
 skin_unit_test(test_slab lut/test_slab.c skin_lut)
 skin_unit_test(test_render render/test_render.c skin_render skin_lut)
+skin_unit_test(test_trends render/test_trends.c skin_render)
 # --- tests: scene (begin)
 skin_unit_test(test_scene host/test_scene.c skin_scene)
 # --- tests: scene (end)
@@ -42,3 +43,7 @@ skin_unit_test(test_mesh host/test_mesh.c skin_mesh)
 # Command-line behaviour: exit codes, one-line errors, no partial outputs.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:skinvdb>)
 set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+# Distributed rendering on localhost with GNU parallel (by seed and by crop, then merge).
+add_test(NAME cli_parallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_parallel.sh $<TARGET_FILE:skinvdb>)
+set_tests_properties(cli_parallel PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")

@@ -12,5 +12,15 @@ echo "== bio: optical coefficients of a fair skin (Cm 0.02, blend 0.5, Ch 0.025)
 $BIN bio --melanin 0.02 --blend 0.5 --hemoglobin 0.025
 $BIN bio --melanin 0.02 --blend 0.5 --hemoglobin 0.025 --json > out/bio.json
 
+echo "== slab: diffuse reflectance of that skin (MCML-style two-layer slab)"
+$BIN slab --melanin 0.02 --blend 0.5 --hemoglobin 0.025 --paths 200000
+$BIN slab --melanin 0.02 --blend 0.5 --hemoglobin 0.025 --paths 200000 --json > out/slab.json 2>/dev/null
+
+echo "== render: a skin sphere under a sky and a sun"
+$BIN render scenes/sphere.json -o out/sphere.exr --spp "${SKIN_DEMO_SPP:-64}"
+
+echo "== render: the bundled head, homogeneous skin, studio environment"
+$BIN render scenes/head_homogeneous.json -o out/head_homogeneous.exr --spp "${SKIN_DEMO_SPP:-64}"
+
 echo "== done: outputs in out/"
 ls -l out

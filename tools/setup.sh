@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
+  # tests: python3 checks --json output; GNU parallel renders parts on localhost
+  python3 parallel
   # libraries (SPEC §2, DEPENDENCIES.md)
   libopenvdb-dev libnanovdb-dev libboost-dev libboost-iostreams-dev
   libembree-dev libopenexr-dev libopenimageio-dev libopenmesh-dev libtbb-dev

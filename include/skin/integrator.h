@@ -32,6 +32,7 @@
 #include "skin/mesh.h"
 #include "skin/microfacet.h"
 #include "skin/rng.h"
+#include "skin/scene.h"
 #include "skin/tracking.h"
 
 SKIN_EXTERN_C_BEGIN
@@ -61,7 +62,7 @@ typedef struct skin_kernel_object {
 } skin_kernel_object_t;
 
 typedef struct skin_kernel_settings {
-    int per_channel;        /* 0: spectral tracking; 1: one channel per path (hero, weight 3) */
+    int estimator;          /* skin_estimator_t: spectral tracking, per channel, or hero + spectral MIS */
     int rr_depth;           /* bounces before Russian roulette starts */
     int max_depth;          /* 0: no cap */
     float ray_epsilon;      /* scene units: offset of spawned rays off surfaces */

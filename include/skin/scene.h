@@ -107,8 +107,9 @@ typedef struct skin_object_desc {
 } skin_object_desc_t;
 
 typedef enum skin_estimator {
-    SKIN_ESTIMATOR_SPECTRAL = 0,   /* spectral tracking (default) */
-    SKIN_ESTIMATOR_PER_CHANNEL = 1 /* one channel per path, delta tracking */
+    SKIN_ESTIMATOR_SPECTRAL = 0,    /* spectral tracking (Kutz et al. 2017), the default */
+    SKIN_ESTIMATOR_PER_CHANNEL = 1, /* one channel per path, delta tracking, weight 3 */
+    SKIN_ESTIMATOR_HERO = 2         /* hero channel + spectral MIS (balance heuristic over channels) */
 } skin_estimator_t;
 
 typedef struct skin_integrator_desc {

@@ -139,8 +139,10 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
             opt.estimator = SKIN_ESTIMATOR_SPECTRAL;
         else if (strcmp(estimator, "per-channel") == 0)
             opt.estimator = SKIN_ESTIMATOR_PER_CHANNEL;
+        else if (strcmp(estimator, "hero") == 0)
+            opt.estimator = SKIN_ESTIMATOR_HERO;
         else
-            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--estimator: '%s' is not spectral or per-channel", estimator);
+            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--estimator: '%s' is not spectral, per-channel or hero", estimator);
     }
     if (res != SKIN_OK)
         return skin_cli_fail(cli, res);
@@ -224,7 +226,9 @@ const skin_command_t skin_cmd_render = {
     "  --spp N                samples per pixel (default: the scene's integrator.spp)\n"
     "  --seed S               seed (default: the scene's); same seed → bit-identical image\n"
     "                         for any --threads\n"
-    "  --estimator E          spectral (default) or per-channel\n"
+    "  --estimator E          spectral (default: spectral tracking, one path for R, G, B),\n"
+    "                         per-channel (one channel per path) or hero (one hero channel's\n"
+    "                         free flights, all channels weighted by spectral MIS)\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --crop x0,y0,x1,y1     render only this window of the frame (pixels, x1/y1 exclusive);\n"
     "                         crops of one frame join with 'skinvdb merge'\n"

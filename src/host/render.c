@@ -275,7 +275,7 @@ static skin_result_t render_build(skin_context_t *ctx, skin_render_t *r, const s
                                   (float)c->width, c->width_px, c->height_px);
     const skin_integrator_desc_t *in = &scene->integrator;
     int estimator = opt->estimator >= 0 ? opt->estimator : (int)in->estimator;
-    kd->settings.per_channel = estimator == SKIN_ESTIMATOR_PER_CHANNEL;
+    kd->settings.estimator = estimator;
     kd->settings.rr_depth = in->rr_depth;
     kd->settings.max_depth = opt->max_depth > 0 ? opt->max_depth : in->max_depth;
     /* Far below the epidermis (a fraction of t) and above float noise at the scene's scale. */
@@ -342,7 +342,11 @@ int skin_render_spp(const skin_render_t *r) { return r->spp; }
 uint64_t skin_render_seed(const skin_render_t *r) { return r->seed; }
 const char *skin_render_estimator_name(const skin_render_t *r)
 {
-    return r->kd.settings.per_channel ? "per-channel" : "spectral";
+    switch (r->kd.settings.estimator) {
+    case SKIN_ESTIMATOR_PER_CHANNEL: return "per-channel";
+    case SKIN_ESTIMATOR_HERO: return "hero";
+    default: return "spectral";
+    }
 }
 
 /* ---------------------------------------------------------------- run */

@@ -50,7 +50,7 @@ static const char *const scene_object_types[] = {"skin", "diffuse", "dielectric"
 static const char *const scene_shape_words[] = {"mesh", "sphere", "box", NULL};
 static const char *const scene_mode_words[] = {"homogeneous", "uv", "voxel", NULL};
 static const char *const scene_distribution_words[] = {"beckmann", "ggx", NULL};
-static const char *const scene_estimator_words[] = {"spectral", "per-channel", NULL};
+static const char *const scene_estimator_words[] = {"spectral", "per-channel", "hero", NULL};
 static const char *const scene_majorant_words[] = {"local", "global", NULL};
 
 /* ---------------------------------------------------------------- key tables */

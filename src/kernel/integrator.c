@@ -39,6 +39,7 @@ typedef struct path_state {
     int specular_path;      /* 1 when the first skin event was a reflection: specular light */
     int first_hit_done;     /* normal/depth AOVs recorded */
     float mis_pdf;          /* solid-angle pdf of the last BSDF sample; 0: camera or delta (no MIS) */
+    skin_rgb_t pdf_ratio;   /* hero estimator: p_k(path) / mean_j p_j(path) per channel k (mean 1) */
 } path_state_t;
 
 /* A ray-surface intersection with its frame. */
@@ -291,6 +292,52 @@ static int shade_surface(const skin_kernel_data_t *kd, path_state_t *path, const
 
 /* ---------------------------------------------------------------- media */
 
+/*
+ * The hero estimator's free flight (spectral MIS, the balance heuristic over channels;
+ * Wilkie et al. 2014, and as random-walk subsurface renderers do): the flight is sampled
+ * with the hero channel's delta tracking, and every channel k is weighted by its own path
+ * density p_k, kept as the ratio p_k / mean_j p_j. Per flight of length d ending in a
+ * collision, f_c = sigma_s,c e^(-sigma_t,c d) and p_k = sigma_t,k e^(-sigma_t,k d); at a
+ * boundary f = p = e^(-sigma_t d). The throughput is f_c / mean_k p_k relative to the
+ * path so far, so renormalising the ratios to mean 1 after every flight keeps the
+ * throughput equal to the MIS-weighted estimate at all times (no division later).
+ * Homogeneous layers only: the layer's coefficients are those at the flight's origin.
+ */
+static void hero_flight(const skin_medium_t *medium, const skin_tracking_ray_t *ray, path_state_t *path,
+                        skin_rng_t *rng, skin_render_stats_t *stats, skin_tracking_event_t *ev)
+{
+    skin_tracking_delta(medium, ray, path->channel, rng, &stats->tracking, ev);
+    skin_medium_coefficients_t coef;
+    if (ev->type == SKIN_TRACKING_COLLISION) {
+        coef = ev->coef;
+    } else {
+        skin_medium_sample_point(medium, ray->origin, SKIN_MEDIUM_REGION_UNKNOWN, &coef);
+        stats->tracking.lookups++;
+    }
+    float d = ev->type == SKIN_TRACKING_COLLISION ? ev->t : ray->t_max;
+    int collided = ev->type == SKIN_TRACKING_COLLISION;
+    float p[3], mean = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        float sigma_t = coef.sigma_a.v[k] + coef.sigma_s.v[k];
+        float transmittance = expf(-sigma_t * d);
+        float f = collided ? coef.sigma_s.v[k] * transmittance : transmittance;
+        p[k] = path->pdf_ratio.v[k] * (collided ? sigma_t * transmittance : transmittance);
+        path->throughput.v[k] *= f;
+        mean += p[k];
+    }
+    mean *= 1.0f / 3.0f;
+    if (!(mean > 0.0f)) {
+        ev->type = SKIN_TRACKING_ABSORB;
+        return;
+    }
+    for (int k = 0; k < 3; ++k) {
+        path->pdf_ratio.v[k] = p[k] / mean;
+        path->throughput.v[k] /= mean;
+    }
+    if (collided)
+        ev->type = SKIN_TRACKING_SCATTER;
+}
+
 /* One flight inside the current skin layer. 0 ends the path. */
 static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t *rng,
                        skin_render_stats_t *stats, skin_film_sample_t *out)
@@ -301,14 +348,17 @@ static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rn
     const skin_medium_t *medium = &obj->layer[path->layer];
     skin_tracking_ray_t ray = {path->origin, path->dir, 0.0f, has_hit ? hit.t : INFINITY};
     skin_tracking_event_t ev;
-    if (path->channel >= 0) {
+    if (kd->settings.estimator == SKIN_ESTIMATOR_HERO) {
+        hero_flight(medium, &ray, path, rng, stats, &ev);
+    } else if (path->channel >= 0) {
         skin_tracking_per_channel(medium, &ray, path->channel, path->throughput, SKIN_TRACKING_ABSORB_WEIGHT, rng,
                                   &stats->tracking, &ev);
     } else {
         skin_tracking_options_t opt = {SKIN_TRACKING_ABSORB_WEIGHT, 1};
         skin_tracking_spectral(medium, &ray, path->throughput, &opt, rng, &stats->tracking, &ev);
     }
-    path->throughput = ev.throughput;
+    if (kd->settings.estimator != SKIN_ESTIMATOR_HERO)
+        path->throughput = ev.throughput;
 
     if (ev.type == SKIN_TRACKING_SCATTER) {
         stats->volume_events++;
@@ -347,8 +397,11 @@ void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, sk
     path.object = -1;
     path.channel = -1;
     path.throughput = skin_rgb_splat(1.0f);
-    if (kd->settings.per_channel)
+    if (kd->settings.estimator == SKIN_ESTIMATOR_PER_CHANNEL)
         path.throughput = skin_tracking_per_channel_begin(rng, &path.channel);
+    else if (kd->settings.estimator == SKIN_ESTIMATOR_HERO)
+        path.channel = (int)fminf(2.0f, 3.0f * skin_rng_uniform(rng));
+    path.pdf_ratio = skin_rgb_splat(1.0f);
     stats->paths++;
 
     for (uint32_t events = 0; events < PATH_MAX_EVENTS; ++events) {

@@ -74,5 +74,47 @@ expect_error 2 -- bio --melanin 0.02 --blend 0.5
 expect_error 2 -- "${BIO[@]}" --g 1
 expect_error 2 -- "${BIO[@]}" stray-argument
 
+# ------------------------------------------------------------ slab
+expect_error 2 -- slab --mua-dermis -1,0,0
+expect_error 2 -- slab --thickness-mm 0
+expect_error 2 -- slab --roughness 1.5
+expect_error 2 -- slab --g nan
+expect_error 2 -- slab --mus-epidermis 1,2
+expect_error 2 -- slab --estimator magic
+expect_error 2 -- slab --paths 0
+expect_ok slab --paths 2000 --threads 1 --json
+if command -v python3 >/dev/null; then
+  python3 - "$TMP/out" <<'PY' && ok || bad "slab --json keys or values wrong"
+import json, sys
+d = json.load(open(sys.argv[1]))
+for k in ("rd", "rd_stderr", "tt", "specular"):
+    assert len(d[k]) == 3, k
+assert d["paths"] == 2000 and d["seconds"] > 0 and d["events_per_second"] > 0
+assert 0.2 < d["rd"][0] < 0.7 and d["rd"][0] > d["rd"][2]
+PY
+fi
+
+# ------------------------------------------------------------ render: bad scenes
+scene() { printf '%s\n' "$2" > "$TMP/$1.json"; }
+GOOD_CAMERA='"camera": {"from": [0, 0, 5], "to": [0, 0, 0], "resolution": [8, 8]}'
+GOOD_LIGHT='"lights": [{"type": "background", "radiance": [1, 1, 1]}]'
+scene good "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 8}}], \"integrator\": {\"spp\": 1}}"
+scene unknown_key "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [], \"integratr\": {}}"
+scene wrong_type "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1}, \"roughness\": \"rough\"}]}"
+scene missing_mesh "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"mesh\": \"nowhere.obj\"}]}"
+scene huge "{\"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"resolution\": [100000, 100000]}, $GOOD_LIGHT}"
+scene syntax "{\"camera\": {\"from\": [0, 0, 5],, }"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n' > "$TMP/open.obj"
+scene open_mesh "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"mesh\": \"open.obj\"}]}"
+expect_ok render "$TMP/good.json" -o "$TMP/good.exr" --threads 1
+[ -s "$TMP/good.exr" ] && [ -s "$TMP/good.png" ] && ok || bad "render did not write good.exr and good.png"
+for s in unknown_key wrong_type missing_mesh huge syntax open_mesh; do
+  expect_error 2 --creates "$TMP/$s.exr" -- render "$TMP/$s.json" -o "$TMP/$s.exr"
+done
+expect_error 2 --creates "$TMP/none.exr" -- render "$TMP/does_not_exist.json" -o "$TMP/none.exr"
+expect_error 2 --creates "$TMP/g2.exr" -- render "$TMP/good.json" -o "$TMP/g2.exr" --crop 0,0,9,9
+expect_error 2 --creates "$TMP/g3.exr" -- render "$TMP/good.json" -o "$TMP/g3.exr" --spp -1
+expect_error 2 -- render "$TMP/good.json"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]

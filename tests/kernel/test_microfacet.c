@@ -22,6 +22,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "harness.h"
 #include "skin/microfacet.h"
@@ -72,6 +73,15 @@ static estimate_t estimate_finish(double sum, double sum2, int n)
     e.mean = sum / n;
     e.se = sqrt(fmax(0.0, sum2 / n - e.mean * e.mean) / (n - 1));
     return e;
+}
+
+/* An interface with the compensation switched off: the plain single-scattering model. */
+static skin_interface_t single_scattering(skin_microfacet_distribution_t dist, float roughness,
+                                          skin_interface_mode_t mode)
+{
+    skin_interface_t bsdf = skin_interface_make(dist, roughness, ETA, 1.0f, mode);
+    bsdf.multiscatter = 0;
+    return bsdf;
 }
 
 /* ---------------------------------------------------------------- (a) smooth limit */
@@ -219,15 +229,16 @@ static estimate_t albedo_integrated(const skin_interface_t *bsdf, skin_vec3_t wo
     return estimate_finish(sum, sum2, replicas);
 }
 
-static void check_albedo(skin_microfacet_distribution_t dist, float roughness, double theta_deg, float side,
-                         skin_interface_mode_t mode, uint64_t seed)
+static void check_albedo(const skin_interface_t *bsdf, double theta_deg, float side, uint64_t seed)
 {
     const int n_sampled = 200000, n_integrated = 800000;
-    skin_interface_t bsdf = skin_interface_make(dist, roughness, ETA, 1.0f, mode);
+    skin_microfacet_distribution_t dist = bsdf->distribution;
+    float roughness = bsdf->alpha;
+    skin_interface_mode_t mode = bsdf->mode;
     skin_vec3_t wo = direction_deg(theta_deg, 0.7, side);
     estimate_t success, reflected, pdf_integral;
-    estimate_t a = albedo_sampled(&bsdf, wo, n_sampled, seed, &success, &reflected);
-    estimate_t b = albedo_integrated(&bsdf, wo, n_integrated, seed, &pdf_integral);
+    estimate_t a = albedo_sampled(bsdf, wo, n_sampled, seed, &success, &reflected);
+    estimate_t b = albedo_integrated(bsdf, wo, n_integrated, seed, &pdf_integral);
     double sigma = sqrt(a.se * a.se + b.se * b.se), sigma_p = sqrt(success.se * success.se + pdf_integral.se * pdf_integral.se);
     SKIN_NOTE("%-8s r %.2f %s %2.0f deg %s: albedo sampled %.4f +- %.4f, integrated %.4f +- %.4f; success %.4f, "
               "integral of pdf %.4f +- %.4f",
@@ -241,22 +252,26 @@ static void check_albedo(skin_microfacet_distribution_t dist, float roughness, d
         SKIN_CHECK(a.mean <= 1.0 + 4.0 * a.se);
 }
 
+/* Single scattering (multiscatter = 0): the sampler's mean weight against eval. */
 static void test_albedo_consistency(void)
 {
     static const float roughness[3] = {0.2f, 0.35f, 0.7f};
     static const double theta[4] = {0.0, 30.0, 60.0, 80.0};
     uint64_t seed = 200u;
     for (int d = 0; d < 2; d++)
-        for (int r = 0; r < 3; r++)
+        for (int r = 0; r < 3; r++) {
+            skin_interface_t bsdf = single_scattering(dists[d], roughness[r], SKIN_INTERFACE_IMPORTANCE);
             for (int t = 0; t < 4; t++)
                 for (int side = 0; side < 2; side++)
-                    check_albedo(dists[d], roughness[r], theta[t], side ? -1.0f : 1.0f, SKIN_INTERFACE_IMPORTANCE,
-                                 seed++);
-    /* radiance mode: the transmission weight carries 1/etap^2 in sample and eval alike */
-    for (int d = 0; d < 2; d++)
-        for (int t = 1; t < 3; t++)
-            for (int side = 0; side < 2; side++)
-                check_albedo(dists[d], 0.35f, theta[t], side ? -1.0f : 1.0f, SKIN_INTERFACE_RADIANCE, seed++);
+                    check_albedo(&bsdf, theta[t], side ? -1.0f : 1.0f, seed++);
+            if (r != 1)
+                continue;
+            /* radiance mode: the transmission weight carries 1/etap^2 in sample and eval alike */
+            bsdf.mode = SKIN_INTERFACE_RADIANCE;
+            for (int t = 1; t < 3; t++)
+                for (int side = 0; side < 2; side++)
+                    check_albedo(&bsdf, theta[t], side ? -1.0f : 1.0f, seed++);
+        }
 }
 
 /* As roughness -> 0 the albedo -> 1 and its reflected part -> the smooth Fresnel term. */
@@ -266,14 +281,16 @@ static void test_albedo_smooth_limit(void)
     static const double theta[3] = {30.0, 30.0, 60.0};
     static const float side[3] = {1.0f, -1.0f, -1.0f};
     const int n = 200000;
-    for (int d = 0; d < 2; d++)
+    for (int d = 0; d < 2; d++) {
+        skin_interface_t bsdf[5];
+        for (int r = 0; r < 5; r++)
+            bsdf[r] = single_scattering(dists[d], roughness[r], SKIN_INTERFACE_IMPORTANCE);
         for (int k = 0; k < 3; k++) {
             skin_vec3_t wo = direction_deg(theta[k], 0.3, side[k]);
             double fresnel = fresnel_reference(wo.z, ETA), previous = 0.0, previous_se = 0.0;
             for (int r = 0; r < 5; r++) {
-                skin_interface_t bsdf = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_IMPORTANCE);
                 estimate_t success, reflected;
-                estimate_t a = albedo_sampled(&bsdf, wo, n, 300u + (uint64_t)(10 * k + r), &success, &reflected);
+                estimate_t a = albedo_sampled(&bsdf[r], wo, n, 300u + (uint64_t)(10 * k + r), &success, &reflected);
                 SKIN_NOTE("%-8s %s %2.0f deg r %.3f: albedo %.5f +- %.5f, reflected %.5f (smooth Fresnel %.5f)",
                           dist_names[d], side[k] > 0 ? "out" : "in ", theta[k], roughness[r], a.mean, a.se,
                           reflected.mean, fresnel);
@@ -287,6 +304,7 @@ static void test_albedo_smooth_limit(void)
                 previous_se = a.se;
             }
         }
+    }
 }
 
 /* ---------------------------------------------------------------- (c) chi-square */
@@ -359,12 +377,10 @@ static double chi2_score(const double *observed, const double *expected, int cel
     return (cbrt(chi2 / *dof) - (1.0 - v)) / sqrt(v);
 }
 
-static void check_chi_square(skin_microfacet_distribution_t dist, float roughness, double theta_deg, float side,
-                             uint64_t seed)
+static void check_chi_square(const skin_interface_t *bsdf, double theta_deg, float side, uint64_t seed)
 {
     double observed[GRID_Z * GRID_PHI], expected[GRID_Z * GRID_PHI];
     const int n = 1000000;
-    skin_interface_t bsdf = skin_interface_make(dist, roughness, ETA, 1.0f, SKIN_INTERFACE_IMPORTANCE);
     skin_vec3_t wo = direction_deg(theta_deg, 1.1, side);
     skin_rng_t rng = skin_rng_make(seed, 3u, 0u);
     double accepted = 0.0, total = 0.0, reflected = 0.0;
@@ -372,7 +388,7 @@ static void check_chi_square(skin_microfacet_distribution_t dist, float roughnes
         observed[c] = 0.0;
     for (int i = 0; i < n; i++) {
         float u1 = skin_rng_uniform(&rng), u2 = skin_rng_uniform(&rng), u3 = skin_rng_uniform(&rng);
-        skin_interface_sample_t s = skin_interface_sample(&bsdf, wo, u1, u2, u3);
+        skin_interface_sample_t s = skin_interface_sample(bsdf, wo, u1, u2, u3);
         if (s.flags == 0u)
             continue;
         observed[grid_cell(s.wi)] += 1.0;
@@ -381,32 +397,42 @@ static void check_chi_square(skin_microfacet_distribution_t dist, float roughnes
     }
     for (int iz = 0; iz < GRID_Z; iz++)
         for (int ip = 0; ip < GRID_PHI; ip++) {
-            double p = integrate_pdf_cell(&bsdf, wo, -1.0 + 2.0 * iz / GRID_Z, -1.0 + 2.0 * (iz + 1) / GRID_Z,
+            double p = integrate_pdf_cell(bsdf, wo, -1.0 + 2.0 * iz / GRID_Z, -1.0 + 2.0 * (iz + 1) / GRID_Z,
                                           2.0 * PI_D * ip / GRID_PHI, 2.0 * PI_D * (ip + 1) / GRID_PHI);
             expected[iz * GRID_PHI + ip] = n * p;
             total += p;
         }
     int dof, impossible;
     double score = chi2_score(observed, expected, GRID_Z * GRID_PHI, &dof, &impossible);
-    SKIN_NOTE("%-8s r %.2f %s %2.0f deg: chi-square score %.2f sigma (%d dof), reflected %.3f, "
+    SKIN_NOTE("%-8s r %.2f %s %2.0f deg %s: chi-square score %.2f sigma (%d dof), reflected %.3f, "
               "success %.4f, grid integral of pdf %.4f",
-              dist_names[dist == SKIN_MICROFACET_GGX], roughness, side > 0 ? "out" : "in ", theta_deg, score, dof,
-              reflected / n, accepted / n, total);
+              dist_names[bsdf->distribution == SKIN_MICROFACET_GGX], bsdf->alpha, side > 0 ? "out" : "in ", theta_deg,
+              bsdf->multiscatter ? "full  " : "single", score, dof, reflected / n, accepted / n, total);
     SKIN_CHECK(score < 4.0);
     SKIN_CHECK(impossible == 0);
     SKIN_CHECK_NEAR(total, accepted / n, 4.0 * sqrt(accepted / n * (1.0 - accepted / n) / n) + 2e-4);
     SKIN_CHECK(reflected > 0.01 * n && accepted - reflected > 0.01 * n); /* both hemispheres are tested */
 }
 
+/* The single-scattering sampler (multiscatter = 0), and the full mixture (compensation
+ * on: cosine-weighted lobes on both sides added to the microfacet lobes). */
 static void test_chi_square(void)
 {
     uint64_t seed = 400u;
     for (int d = 0; d < 2; d++) {
-        check_chi_square(dists[d], 0.35f, 40.0, 1.0f, seed++);
-        check_chi_square(dists[d], 0.35f, 30.0, -1.0f, seed++);
-        check_chi_square(dists[d], 0.35f, 60.0, -1.0f, seed++);
-        check_chi_square(dists[d], 0.7f, 70.0, 1.0f, seed++);
-        check_chi_square(dists[d], 0.2f, 20.0, -1.0f, seed++);
+        skin_interface_t r035 = single_scattering(dists[d], 0.35f, SKIN_INTERFACE_IMPORTANCE);
+        skin_interface_t r07 = single_scattering(dists[d], 0.7f, SKIN_INTERFACE_IMPORTANCE);
+        skin_interface_t r02 = single_scattering(dists[d], 0.2f, SKIN_INTERFACE_IMPORTANCE);
+        check_chi_square(&r035, 40.0, 1.0f, seed++);
+        check_chi_square(&r035, 30.0, -1.0f, seed++);
+        check_chi_square(&r035, 60.0, -1.0f, seed++);
+        check_chi_square(&r07, 70.0, 1.0f, seed++);
+        check_chi_square(&r02, 20.0, -1.0f, seed++);
+        r035.multiscatter = r07.multiscatter = 1;
+        check_chi_square(&r035, 40.0, 1.0f, seed++);
+        check_chi_square(&r035, 60.0, -1.0f, seed++);
+        check_chi_square(&r07, 70.0, 1.0f, seed++);
+        check_chi_square(&r07, 50.0, -1.0f, seed++);
     }
 }
 
@@ -427,16 +453,19 @@ static double refraction_min_cos(skin_vec3_t wo, skin_vec3_t wi)
     return fmin(c_o, c_i);
 }
 
-static void test_reciprocity(void)
+/* multiscatter 0: the microfacet lobes alone; 1: the full BSDF with the compensation. */
+static void check_reciprocity(int multiscatter)
 {
     static const float roughness[3] = {0.1f, 0.35f, 0.8f};
-    skin_rng_t rng = skin_rng_make(501u, 0u, 0u);
+    skin_rng_t rng = skin_rng_make(501u + (uint64_t)multiscatter, 0u, 0u);
     int reflection_pairs = 0, transmission_pairs = 0, bad_reflection = 0, bad_transmission = 0, bad_adjoint = 0,
         symmetric = 0, tails = 0;
     for (int d = 0; d < 2; d++)
         for (int r = 0; r < 3; r++) {
             skin_interface_t rad = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
-            skin_interface_t imp = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_IMPORTANCE);
+            rad.multiscatter = multiscatter;
+            skin_interface_t imp = rad;
+            imp.mode = SKIN_INTERFACE_IMPORTANCE;
             for (int i = 0; i < 60000; i++) {
                 skin_vec3_t wo = uniform_sphere(&rng), wi = uniform_sphere(&rng);
                 double f_oi = skin_interface_eval(&rad, wo, wi), f_io = skin_interface_eval(&rad, wi, wo);
@@ -460,8 +489,8 @@ static void test_reciprocity(void)
                 symmetric += !mismatch(f_oi, f_io, 1e-2);
             }
         }
-    SKIN_NOTE("reciprocity: %d reflection pairs, %d transmission pairs with f > 1e-12", reflection_pairs,
-              transmission_pairs);
+    SKIN_NOTE("reciprocity (%s): %d reflection pairs, %d transmission pairs with f > 1e-12",
+              multiscatter ? "full BSDF" : "single scattering", reflection_pairs, transmission_pairs);
     SKIN_CHECK(reflection_pairs > 10000 && transmission_pairs > 10000);
     SKIN_CHECK(bad_reflection == 0);
     SKIN_CHECK(bad_transmission == 0);
@@ -470,17 +499,25 @@ static void test_reciprocity(void)
     SKIN_CHECK(symmetric == 0); /* radiance-mode transmission is not symmetric: the eta^2 is there */
 }
 
+static void test_reciprocity(void)
+{
+    check_reciprocity(0);
+    check_reciprocity(1);
+}
+
 /* Every sample: pdf equals skin_interface_pdf(wo, wi), weight equals f |wi.z| / pdf, the
- * flags name the side wi is on, and nothing is negative or NaN. */
-static void test_sample_consistency(void)
+ * flags name the side wi is on, and nothing is negative or NaN; for the single-scattering
+ * sampler and for the full mixture. */
+static void check_sample_consistency(int multiscatter)
 {
     static const float roughness[4] = {0.01f, 0.1f, 0.35f, 1.0f};
-    skin_rng_t rng = skin_rng_make(601u, 0u, 0u);
+    skin_rng_t rng = skin_rng_make(601u + (uint64_t)multiscatter, 0u, 0u);
     int samples = 0, bad_pdf = 0, bad_weight = 0, bad_flags = 0, bad_value = 0;
     for (int d = 0; d < 2; d++)
         for (int r = 0; r < 4; r++)
             for (int mode = 0; mode < 2; mode++) {
                 skin_interface_t bsdf = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, (skin_interface_mode_t)mode);
+                bsdf.multiscatter = multiscatter;
                 for (int i = 0; i < 25000; i++) {
                     skin_vec3_t wo = uniform_sphere(&rng);
                     float u1 = skin_rng_uniform(&rng), u2 = skin_rng_uniform(&rng), u3 = skin_rng_uniform(&rng);
@@ -496,18 +533,27 @@ static void test_sample_consistency(void)
                     int reflect = (s.flags & SKIN_INTERFACE_REFLECTION) != 0u;
                     bad_flags += reflect != (s.wi.z * wo.z > 0.0f) || !(s.flags & SKIN_INTERFACE_GLOSSY);
                     /* near grazing, wo + wi cancels and a float half vector is good to ~1e-4 rad,
-                     * which a lobe of alpha 0.01 turns into ~1 % */
-                    double rel = fminf(fabsf(wo.z), fabsf(s.wi.z)) < 0.01f ? 5e-2 : 2e-3;
+                     * which a lobe of alpha 0.01 turns into ~1 %; within 0.06 deg of grazing
+                     * (|z| < 1e-3, 0.2 % of the pairs) to ~1e-3 rad, tens of per cent */
+                    float grazing = fminf(fabsf(wo.z), fabsf(s.wi.z));
+                    double rel = grazing < 1e-3f ? 0.5 : (grazing < 0.01f ? 5e-2 : 2e-3);
                     bad_pdf += mismatch(s.pdf, pdf, rel) || mismatch(pdf, skin_interface_pdf(&bsdf, wo, s.wi), 0.0);
                     bad_weight += mismatch(s.weight, f * fabsf(s.wi.z) / s.pdf, rel);
                 }
             }
-    SKIN_NOTE("sample consistency: %d samples, %d pdf and %d weight mismatches", samples, bad_pdf, bad_weight);
+    SKIN_NOTE("sample consistency (%s): %d samples, %d pdf and %d weight mismatches",
+              multiscatter ? "full BSDF" : "single scattering", samples, bad_pdf, bad_weight);
     SKIN_CHECK(samples > 300000);
     SKIN_CHECK(bad_pdf == 0);
     SKIN_CHECK(bad_weight == 0);
     SKIN_CHECK(bad_flags == 0);
     SKIN_CHECK(bad_value == 0);
+}
+
+static void test_sample_consistency(void)
+{
+    check_sample_consistency(0);
+    check_sample_consistency(1);
 }
 
 /* ---------------------------------------------------------------- (e) distributions */
@@ -563,8 +609,134 @@ static void test_projected_area(void)
     SKIN_NOTE("projected area: worst relative error %.2g over 24 cases", worst);
 }
 
+/* ---------------------------------------------------------------- (f) energy compensation */
+
+/* The albedo from the sampler, (u1, u2, u3) on a jittered grid^3 with one point per cell;
+ * independent replicas of the grid give the standard error. */
+static estimate_t albedo_stratified(const skin_interface_t *bsdf, skin_vec3_t wo, int grid, int replicas,
+                                    uint64_t seed)
+{
+    skin_rng_t rng = skin_rng_make(seed, 4u, 0u);
+    double sum = 0.0, sum2 = 0.0, cells = (double)grid * grid * grid;
+    for (int r = 0; r < replicas; r++) {
+        double total = 0.0;
+        for (int i = 0; i < grid; i++)
+            for (int j = 0; j < grid; j++)
+                for (int k = 0; k < grid; k++) {
+                    float u1 = ((float)i + skin_rng_uniform(&rng)) / (float)grid;
+                    float u2 = ((float)j + skin_rng_uniform(&rng)) / (float)grid;
+                    float u3 = ((float)k + skin_rng_uniform(&rng)) / (float)grid;
+                    total += skin_interface_sample(bsdf, wo, fminf(u1, ONE_MINUS_ULP), fminf(u2, ONE_MINUS_ULP),
+                                                   fminf(u3, ONE_MINUS_ULP)).weight;
+                }
+        sum += total / cells;
+        sum2 += (total / cells) * (total / cells);
+    }
+    return estimate_finish(sum, sum2, replicas);
+}
+
+/* Favg = 2 ∫ F(mu) mu dmu from outside, double precision, midpoint rule. */
+static double fresnel_average_reference(double eta)
+{
+    const int steps = 200000;
+    double sum = 0.0;
+    for (int i = 0; i < steps; i++) {
+        double mu = (i + 0.5) / steps;
+        sum += 2.0 * fresnel_reference(mu, eta) * mu / steps;
+    }
+    return sum;
+}
+
+/* The lobe constants against the derivation in microfacet.c: energy on both sides,
+ * c_T[in] = c_T[out] / eta^2, the outside split 1 - Favg, all constants >= 0; the smooth
+ * interface has no compensation; the tables are deterministic. */
+static void test_energy_constants(void)
+{
+    static const float roughness[4] = {0.1f, 0.35f, 0.7f, 1.0f};
+    double favg = fresnel_average_reference(ETA);
+    for (int d = 0; d < 2; d++)
+        for (int r = 0; r < 4; r++) {
+            skin_interface_t b = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+            const skin_interface_energy_t *e = &b.energy;
+            double loss_out = 1.0 - e->albedo_average[0], loss_in = 1.0 - e->albedo_average[1];
+            SKIN_NOTE("%-8s r %.2f: Eavg out %.4f in %.4f, Favg %.5f; c_R %.4f %.4f, c_T %.4f %.4f, t %.4f %.4f",
+                      dist_names[d], roughness[r], e->albedo_average[0], e->albedo_average[1], e->fresnel_average,
+                      e->reflect[0], e->reflect[1], e->transmit[0], e->transmit[1], e->transmit_share[0],
+                      e->transmit_share[1]);
+            SKIN_CHECK(b.multiscatter == 1);
+            SKIN_CHECK(loss_in > loss_out && loss_out > 0.0); /* TIR: the inside loses more */
+            SKIN_CHECK_NEAR(SKIN_PI * (e->reflect[0] * loss_out + e->transmit[0] * loss_in), 1.0, 1e-5);
+            SKIN_CHECK_NEAR(SKIN_PI * (e->reflect[1] * loss_in + e->transmit[1] * loss_out), 1.0, 1e-5);
+            SKIN_CHECK_REL(e->transmit[1], e->transmit[0] / (ETA * ETA), 1e-6);
+            SKIN_CHECK_NEAR(e->transmit_share[0], 1.0 - favg, 1e-5);
+            SKIN_CHECK_REL(e->transmit_share[1], SKIN_PI * e->transmit[1] * loss_out, 1e-5);
+            SKIN_CHECK(e->reflect[0] > 0.0f && e->reflect[1] > 0.0f && e->transmit[1] > 0.0f);
+            /* the table really is E: 1 at no loss, falling to its minimum inside */
+            SKIN_CHECK(skin_interface_single_albedo(&b, 1.0f) > 0.8f && skin_interface_single_albedo(&b, 1.0f) <= 1.0f);
+            if (r == 1) {
+                skin_interface_t again = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+                SKIN_CHECK(memcmp(&again.energy, &b.energy, sizeof b.energy) == 0);
+            }
+        }
+    SKIN_NOTE("Favg for n = 1.4 from outside: %.6f (double-precision reference)", favg);
+    skin_interface_t smooth = skin_interface_make(SKIN_MICROFACET_GGX, 0.0f, ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+    SKIN_CHECK(smooth.energy.reflect[0] == 0.0f && smooth.energy.transmit[0] == 0.0f && smooth.energy.reflect[1] == 0.0f);
+    SKIN_CHECK(skin_interface_single_albedo(&smooth, -0.5f) == 1.0f);
+}
+
+/* The tabulated single-scattering albedo E(mu) against the single-scattering sampler. */
+static void check_albedo_table(const skin_interface_t *single, double theta_deg, float side, uint64_t seed,
+                               double *worst)
+{
+    skin_vec3_t wo = direction_deg(theta_deg, 0.4, side);
+    estimate_t a = albedo_stratified(single, wo, 10, 32, seed);
+    double table = skin_interface_single_albedo(single, wo.z);
+    double diff = fabs(table - a.mean);
+    *worst = diff > *worst ? diff : *worst;
+    SKIN_CHECK_NEAR(table, a.mean, 4.0 * a.se + 3e-4);
+}
+
+/* Directional albedo of the full BSDF in importance mode: 1 for every wo on both sides
+ * (4 sigma of a stratified estimate of the sampler's mean weight), where the single-
+ * scattering model alone loses up to half of it. Also the table of E against the sampler. */
+static void test_energy_conservation(void)
+{
+    static const float roughness[4] = {0.1f, 0.35f, 0.7f, 1.0f};
+    static const double theta[8] = {0.0, 25.0, 45.0, 50.0, 60.0, 70.0, 80.0, 87.0};
+    uint64_t seed = 700u;
+    double worst_sigma = 0.0, worst_table = 0.0, largest_se = 0.0, lowest_single = 1.0;
+    for (int d = 0; d < 2; d++)
+        for (int r = 0; r < 4; r++) {
+            skin_interface_t full = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_IMPORTANCE);
+            skin_interface_t single = full;
+            single.multiscatter = 0;
+            for (int side = 0; side < 2; side++)
+                for (int t = 0; t < 8; t++) {
+                    float sign = side ? -1.0f : 1.0f;
+                    skin_vec3_t wo = direction_deg(theta[t], 0.4, sign);
+                    estimate_t a = albedo_stratified(&full, wo, 12, 48, seed++);
+                    double z = (a.mean - 1.0) / a.se;
+                    worst_sigma = fabs(z) > fabs(worst_sigma) ? z : worst_sigma;
+                    largest_se = a.se > largest_se ? a.se : largest_se;
+                    SKIN_CHECK_NEAR(a.mean, 1.0, 4.0 * a.se);
+                    SKIN_CHECK(a.se < 1e-3); /* the check has teeth */
+                    check_albedo_table(&single, theta[t], sign, seed++, &worst_table);
+                    float e = skin_interface_single_albedo(&single, wo.z);
+                    lowest_single = e < lowest_single ? e : lowest_single;
+                    if (t == 4)
+                        SKIN_NOTE("%-8s r %.2f %s 60 deg: full albedo %.5f +- %.5f, single scattering %.4f",
+                                  dist_names[d], roughness[r], side ? "in " : "out", a.mean, a.se, e);
+                }
+        }
+    SKIN_NOTE("full albedo over 128 directions: worst deviation %.2f sigma, largest sigma %.1e", worst_sigma,
+              largest_se);
+    SKIN_NOTE("table of E against the single-scattering sampler: worst |diff| %.1e", worst_table);
+    SKIN_CHECK(lowest_single < 0.6); /* what the compensation puts back is not small */
+}
+
 int main(void)
 {
+
     SKIN_RUN(test_fresnel);
     SKIN_RUN(test_defaults);
     SKIN_RUN(test_smooth_energy);
@@ -575,5 +747,7 @@ int main(void)
     SKIN_RUN(test_albedo_consistency);
     SKIN_RUN(test_albedo_smooth_limit);
     SKIN_RUN(test_chi_square);
+    SKIN_RUN(test_energy_constants);
+    SKIN_RUN(test_energy_conservation);
     return skin_test_finish();
 }

@@ -18,8 +18,8 @@
 #include "skin/slab.h"
 
 /* Render a scene given as JSON text into a new film. */
-static skin_film_t *render_text(const char *json, int threads, const skin_film_crop_t *crop,
-                                skin_render_summary_t *summary)
+static skin_film_t *render_text_with(const char *json, int threads, const skin_film_crop_t *crop, int estimator,
+                                     skin_render_summary_t *summary)
 {
     skin_context_t ctx = {0};
     ctx.quiet = 1;
@@ -30,6 +30,7 @@ static skin_film_t *render_text(const char *json, int threads, const skin_film_c
     }
     skin_render_options_t opt = skin_render_options_default();
     opt.threads = threads;
+    opt.estimator = estimator;
     skin_render_t *r = NULL;
     skin_film_t *film = NULL;
     skin_film_crop_t full = {0, 0, scene.camera.width_px, scene.camera.height_px};
@@ -42,6 +43,12 @@ static skin_film_t *render_text(const char *json, int threads, const skin_film_c
     skin_render_destroy(&r);
     skin_scene_desc_destroy(&scene);
     return film;
+}
+
+static skin_film_t *render_text(const char *json, int threads, const skin_film_crop_t *crop,
+                                skin_render_summary_t *summary)
+{
+    return render_text_with(json, threads, crop, -1, summary);
 }
 
 /* Mean and standard error of beauty channel c over the window, from per-pixel estimates. */
@@ -120,10 +127,6 @@ static void test_box_matches_slab(void)
         " \"objects\": [{\"type\": \"skin\", \"box\": {\"min\": [-30, -60, -30], \"max\": [30, 0, 30]},"
         "   \"melanin\": 0.02, \"blend\": 0.5, \"hemoglobin\": 0.025, \"ior\": 1.4, \"roughness\": 0.35}],"
         " \"integrator\": {\"spp\": 256, \"seed\": 3}}";
-    skin_render_summary_t summary;
-    skin_film_t *film = render_text(json, 2, NULL, &summary);
-    if (!film)
-        return;
     skin_context_t ctx = {0};
     skin_slab_params_t p = skin_slab_params_default();
     const double mua_e[3] = {0.336351, 0.841254, 2.05855}, mus_e[3] = {4.64838, 6.20137, 8.05839};
@@ -136,15 +139,22 @@ static void test_box_matches_slab(void)
     p.threads = 2;
     skin_slab_result_t slab;
     SKIN_CHECK(skin_slab_run(&ctx, &p, &slab) == SKIN_OK);
-    for (int c = 0; c < 3; ++c) {
-        double mean, err;
-        window_mean(film, 0, 0, 8, 8, c, 1, &mean, &err);
-        double sigma = sqrt(err * err + slab.rd_stderr[c] * slab.rd_stderr[c]);
-        SKIN_NOTE("box centre subsurface channel %d: %.5f ± %.5f, slab Rd %.5f ± %.5f", c, mean, err, slab.rd[c],
-                  slab.rd_stderr[c]);
-        SKIN_CHECK_NEAR(mean, slab.rd[c], 4.0 * sigma);
+    const char *names[3] = {"spectral", "per-channel", "hero"};
+    for (int estimator = 0; estimator < 3; ++estimator) {
+        skin_render_summary_t summary;
+        skin_film_t *film = render_text_with(json, 2, NULL, estimator, &summary);
+        if (!film)
+            return;
+        for (int c = 0; c < 3; ++c) {
+            double mean, err;
+            window_mean(film, 0, 0, 8, 8, c, 1, &mean, &err);
+            double sigma = sqrt(err * err + slab.rd_stderr[c] * slab.rd_stderr[c]);
+            SKIN_NOTE("box centre subsurface (%s) channel %d: %.5f ± %.5f, slab Rd %.5f ± %.5f", names[estimator], c,
+                      mean, err, slab.rd[c], slab.rd_stderr[c]);
+            SKIN_CHECK_NEAR(mean, slab.rd[c], 4.0 * sigma);
+        }
+        skin_film_destroy(&film);
     }
-    skin_film_destroy(&film);
 }
 
 #define SMALL_SCENE                                                                                                 \
