@@ -40,21 +40,24 @@
  * reflection or refraction about the sampled normal m is chosen with probability F(wo.m)
  * and 1 - F(wo.m) (exact Fresnel), so the weight is free of F; samples whose normal
  * faces away from wo, or whose outgoing direction lands on the wrong side, are
- * absorbed (flags 0, weight 0), which is the energy single-scattering microfacets lose.
+ * absorbed (flags 0, weight 0), which is the energy single-scattering microfacets lose
+ * (and the compensation below puts back).
  *
  * Multiple scattering (on by default, skin_interface_t.multiscatter = 1): light that
  * meets the microsurface more than once is missing from the single-scattering lobes
- * (from inside at 45-70 deg up to a fifth of it at roughness 0.35). Energy compensation
- * after Kulla & Conty 2017 ("Revisiting physically based shading at Imageworks"),
- * extended to refraction, adds separable, cosine-weighted lobes
+ * (roughness 0.35, n = 1.4: up to 18 % (Beckmann, near 64 deg) or 28 % (GGX, near
+ * 72 deg) of the light meeting the surface from inside; of diffuse light 1.4 % / 4.5 %
+ * from outside, 7.6 % / 20 % from inside). Energy compensation after Kulla & Conty 2017
+ * ("Revisiting physically based shading at Imageworks"), extended to refraction, adds
+ * separable, cosine-weighted lobes
  *   reflection    f = c_R[s] (1 - E_s(|wo.z|)) (1 - E_s(|wi.z|))      (wi on wo's side s)
  *   transmission  f = c_T[s] (1 - E_s(|wo.z|)) (1 - E_s'(|wi.z|))     [/ etap^2, radiance]
  * where E_s(mu) is the single-scattering directional albedo (R + T, importance mode) for
  * wo on side s, tabulated when the interface is made. The constants make the importance-
- * mode albedo exactly 1 for every wo on both sides and keep the lobes reciprocal
- * (derivation at the top of microfacet.c). multiscatter = 0 gives the plain single-
- * scattering model (pbrt's and Mitsuba's rough dielectric) for comparison. The smooth
- * limit conserves energy already and is unchanged.
+ * mode albedo 1 for every wo on both sides (exactly for the tabulated E, which is good
+ * to a few 1e-4) and keep the lobes reciprocal (derivation at the top of microfacet.c).
+ * multiscatter = 0 gives the plain single-scattering model (pbrt's and Mitsuba's rough
+ * dielectric) for comparison. The smooth limit conserves energy already: unchanged.
  *
  * Units: directions unitless, f and pdf per steradian. Kernel code: no allocation, no
  * I/O; the distribution pieces and Fresnel are SKIN_DEVICE, the BSDF in microfacet.c.

@@ -39,13 +39,13 @@
  *     outside, t_o = c_T[o] pi Lavg_i. Physics: light that has bounced between microfacets
  *     leaves them in a spread of directions and crosses like diffuse light, so
  *     t_o = 1 - Favg, with Favg = 2 ∫ F(mu) mu dmu the smooth interface's hemispherical
- *     reflectance from outside (0.068 for eta = 1.4). Then
+ *     reflectance from outside (0.0768 for eta = 1.4). Then
  *       c_T[o] = t_o / (pi Lavg_i),  c_R[o] = (1 - t_o) / (pi Lavg_o),
  *       c_T[i] = c_T[o] / eta^2,     t_i = c_T[i] pi Lavg_o = t_o Lavg_o / (eta^2 Lavg_i),
  *       c_R[i] = (1 - t_i) / (pi Lavg_i).
  *     Signs: c_T, c_R[o] >= 0 for 0 <= t_o <= 1; c_R[i] >= 0 needs t_i <= 1, i.e.
  *     t_o <= eta^2 Lavg_i / Lavg_o. Skin has Lavg_i > Lavg_o (TIR makes the inside lose
- *     more), so it holds by far (t_i = 0.16 at the defaults); otherwise t_o is clamped
+ *     more), so it holds by far (t_i = 0.088 at the defaults); otherwise t_o is clamped
  *     there and the inside lobe is all transmission. A side that loses nothing (Lavg ~ 0:
  *     a nearly smooth interface) gets zero lobes towards it.
  * Both E tables are integrated once per interface (skin_interface_precompute) and
@@ -163,8 +163,8 @@ skin_interface_t skin_interface_default(void)
 
 #define ALBEDO_NODES SKIN_INTERFACE_ALBEDO_NODES
 #define ALBEDO_MAX_BREAKS 12 /* polar break points of one albedo integral */
-#define ALBEDO_MAX_SPLITS 5  /* azimuthal split points of one row */
-#define ALBEDO_SCAN_STEPS 256
+#define ALBEDO_MAX_SPLITS 5  /* azimuthal ends and split points of one row */
+#define ALBEDO_SCAN_STEPS 256 /* polar steps of the search for refraction-horizon breaks */
 
 /* Gauss-Legendre rules on [-1, 1], positive abscissae and their weights (symmetric). */
 static const double gauss16_x[8] = {0.0950125098376374, 0.2816035507792589, 0.4580167776572274, 0.6178762444026438,
@@ -228,8 +228,10 @@ static double albedo_weight(const skin_interface_t *bsdf, const albedo_setup_t *
         sum += fresnel / (1.0f + a->lambda_o + skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wr));
     if (fresnel < 1.0f) {
         skin_vec3_t wt = refract_about(wo, m, dot_o, cos_t, bsdf->eta, &etap);
-        if (wt.z * wo.z < 0.0f)
-            sum += (1.0f - fresnel) / (1.0f + a->lambda_o + skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wt));
+        if (wt.z * wo.z < 0.0f) {
+            float lambda_t = skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wt);
+            sum += (1.0f - fresnel) / (1.0f + a->lambda_o + lambda_t);
+        }
     }
     return sum * fabsf(dot_o) / (fabsf(wo.z) * m.z);
 }
@@ -267,16 +269,13 @@ static double albedo_row(const skin_interface_t *bsdf, const albedo_setup_t *a, 
     double cos_m = 1.0 / sqrt(1.0 + tan_m * tan_m), sin_m = tan_m * cos_m;
     double lo = 0.0, hi = SKIN_PI;
     if (a->sin_o > 0.0 && sin_m > 0.0) {
-        double x = a->mu * cos_m / (a->sin_o * sin_m); /* visible: sigma cos(phi) > -x */
-        x = x < -1.0 ? -1.0 : (x > 1.0 ? 1.0 : x);
+        double x = fmin(1.0, a->mu * cos_m / (a->sin_o * sin_m)); /* visible: sigma cos(phi) > -x */
         if (a->sigma > 0.0)
             hi = acos(-x);
         else
             lo = acos(x);
-    } else if (a->mu * cos_m <= 0.0) {
-        return 0.0;
     }
-    double split[ALBEDO_MAX_SPLITS + 2], phi, c;
+    double split[ALBEDO_MAX_SPLITS], phi, c;
     int n = 0;
     split[n++] = lo;
     split[n++] = hi;
@@ -323,6 +322,16 @@ static double albedo_polar_inverse(const skin_interface_t *bsdf, double tan_m)
     return bsdf->distribution == SKIN_MICROFACET_GGX ? r / (1.0 + r) : 1.0 - exp(-0.5 * r * r);
 }
 
+/* Where the refraction-horizon split of the row theta_m sits against the row's end
+ * cos(phi) = edge: positive on one side, negative on the other; *ok = 0 where the row has
+ * no refraction horizon. */
+static double albedo_refraction_edge(const albedo_setup_t *a, double theta_m, double edge, int *ok)
+{
+    double c;
+    *ok = albedo_transmission_horizon(a, cos(theta_m), &c);
+    return *ok ? a->sigma * (c - a->mu * cos(theta_m)) / (a->sin_o * sin(theta_m)) - edge : 0.0;
+}
+
 /* Polar angles where a row's split points appear or vanish (the rows' integral has a
  * kink there): sigma (wo.m) = c touches phi = 0 or pi at theta_m = |theta_o -+ acos c|.
  * Visibility (c = 0) and the critical angle have that closed form, the reflection horizon
@@ -330,7 +339,7 @@ static double albedo_polar_inverse(const skin_interface_t *bsdf, double tan_m)
 static int albedo_polar_breaks(const albedo_setup_t *a, double *theta)
 {
     double theta_o = acos(a->mu);
-    int n = 0;
+    int n = 0, ok;
     theta[n++] = 0.5 * SKIN_PI - theta_o;
     theta[n++] = 0.25 * SKIN_PI - 0.5 * theta_o;
     theta[n++] = 0.25 * SKIN_PI + 0.5 * theta_o;
@@ -339,20 +348,17 @@ static int albedo_polar_breaks(const albedo_setup_t *a, double *theta)
     double theta_c = acos(a->cos_critical);
     theta[n++] = fabs(theta_o - theta_c);
     theta[n++] = theta_o + theta_c;
-    for (int edge = -1; edge <= 1; edge += 2) { /* the split point at cos(phi) = edge */
-        double previous_theta = 0.0, previous_g = 0.0, c;
-        int have = 0;
+    for (int edge = -1; edge <= 1; edge += 2) {
+        double previous_theta = 0.0, previous = 0.0;
+        int had = 0;
         for (int i = 1; i < ALBEDO_SCAN_STEPS && n < ALBEDO_MAX_BREAKS; i++) {
-            double t = 0.5 * SKIN_PI * i / ALBEDO_SCAN_STEPS;
-            int ok = albedo_transmission_horizon(a, cos(t), &c);
-            double g = ok ? a->sigma * (c - a->mu * cos(t)) / (a->sin_o * sin(t)) - edge : 0.0;
-            if (ok && have && (g > 0.0) != (previous_g > 0.0)) {
+            double t = 0.5 * SKIN_PI * i / ALBEDO_SCAN_STEPS, g = albedo_refraction_edge(a, t, edge, &ok);
+            if (ok && had && (g > 0.0) != (previous > 0.0)) {
                 double t0 = previous_theta, t1 = t;
-                for (int k = 0; k < 50; k++) {
-                    double tm = 0.5 * (t0 + t1), gm = 0.0;
-                    if (albedo_transmission_horizon(a, cos(tm), &c))
-                        gm = a->sigma * (c - a->mu * cos(tm)) / (a->sin_o * sin(tm)) - edge;
-                    if ((gm > 0.0) == (previous_g > 0.0))
+                for (int k = 0; k < 50; k++) { /* bisection; a row without a horizon counts as 0 */
+                    double tm = 0.5 * (t0 + t1);
+                    int ok_m;
+                    if ((albedo_refraction_edge(a, tm, edge, &ok_m) > 0.0) == (previous > 0.0))
                         t0 = tm;
                     else
                         t1 = tm;
@@ -360,8 +366,8 @@ static int albedo_polar_breaks(const albedo_setup_t *a, double *theta)
                 theta[n++] = 0.5 * (t0 + t1);
             }
             previous_theta = t;
-            previous_g = g;
-            have = ok;
+            previous = g;
+            had = ok;
         }
     }
     return n;
@@ -489,12 +495,6 @@ static float albedo_lookup(const float *table, float mu)
     return table[k] + t * (table[k + 1] - table[k]);
 }
 
-float skin_interface_single_albedo(const skin_interface_t *bsdf, float cos_o)
-{
-    if (skin_interface_is_specular(bsdf))
-        return 1.0f;
-    return albedo_lookup(bsdf->energy.albedo[cos_o > 0.0f ? 0 : 1], fabsf(cos_o));
-}
 
 /* ---------------------------------------------------------------- evaluation */
 
@@ -545,15 +545,21 @@ static float eval_single(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3
     return bsdf->mode == SKIN_INTERFACE_RADIANCE ? f / (etap * etap) : f;
 }
 
-/* The compensation lobes from the two cosines: f (radiance transmission / etap^2) and
- * the pdf of sample_compensation including its selection probability 1 - E(wo);
- * *albedo_o gets E(wo), the probability of the single-scattering strategy. */
-static float eval_compensation(const skin_interface_t *bsdf, float cos_o, float cos_i, float *pdf, float *albedo_o)
+/* E(wo), the albedo of the single-scattering lobes: the probability with which the
+ * sampler takes them, 1 - E(wo) that of the compensation. */
+static float albedo_at(const skin_interface_t *bsdf, float cos_o)
+{
+    return albedo_lookup(bsdf->energy.albedo[cos_o > 0.0f ? 0 : 1], fabsf(cos_o));
+}
+
+/* The compensation lobes from the two cosines and albedo_o = E(wo): f (radiance
+ * transmission / etap^2), and the pdf of sample_compensation times its selection
+ * probability 1 - E(wo). */
+static float eval_compensation(const skin_interface_t *bsdf, float cos_o, float albedo_o, float cos_i, float *pdf)
 {
     const skin_interface_energy_t *e = &bsdf->energy;
     int side_o = cos_o > 0.0f ? 0 : 1, side_i = cos_i > 0.0f ? 0 : 1;
-    float e_o = albedo_lookup(e->albedo[side_o], fabsf(cos_o));
-    float loss_o = 1.0f - e_o, loss_i = 1.0f - albedo_lookup(e->albedo[side_i], fabsf(cos_i));
+    float loss_o = 1.0f - albedo_o, loss_i = 1.0f - albedo_lookup(e->albedo[side_i], fabsf(cos_i));
     float f, share;
     if (side_o == side_i) {
         f = e->reflect[side_o] * loss_o * loss_i;
@@ -566,8 +572,12 @@ static float eval_compensation(const skin_interface_t *bsdf, float cos_o, float 
             f /= etap * etap;
     }
     *pdf = loss_o * share * fabsf(cos_i) * SKIN_INV_PI;
-    *albedo_o = e_o;
     return f;
+}
+
+float skin_interface_single_albedo(const skin_interface_t *bsdf, float cos_o)
+{
+    return skin_interface_is_specular(bsdf) ? 1.0f : albedo_at(bsdf, cos_o);
 }
 
 float skin_interface_eval_pdf(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3_t wi, float *pdf)
@@ -575,13 +585,14 @@ float skin_interface_eval_pdf(const skin_interface_t *bsdf, skin_vec3_t wo, skin
     *pdf = 0.0f;
     if (skin_interface_is_specular(bsdf) || wo.z == 0.0f || wi.z == 0.0f)
         return 0.0f;
-    float pdf_single, pdf_comp, albedo_o;
+    float pdf_single, pdf_comp;
     float f = eval_single(bsdf, wo, wi, &pdf_single);
     if (!bsdf->multiscatter) {
         *pdf = pdf_single;
         return f;
     }
-    f += eval_compensation(bsdf, wo.z, wi.z, &pdf_comp, &albedo_o);
+    float albedo_o = albedo_at(bsdf, wo.z);
+    f += eval_compensation(bsdf, wo.z, albedo_o, wi.z, &pdf_comp);
     *pdf = albedo_o * pdf_single + pdf_comp;
     return f;
 }
@@ -690,8 +701,8 @@ static skin_interface_sample_t sample_single(const skin_interface_t *bsdf, skin_
 
 /* The compensation strategy: transmission with probability t_s (u3), a cosine-weighted
  * direction on the chosen side (u1, u2); weight and pdf of the full mixture. */
-static skin_interface_sample_t sample_compensation(const skin_interface_t *bsdf, skin_vec3_t wo, float u1, float u2,
-                                                   float u3)
+static skin_interface_sample_t sample_compensation(const skin_interface_t *bsdf, skin_vec3_t wo, float albedo_o,
+                                                   float u1, float u2, float u3)
 {
     skin_interface_sample_t s = no_sample();
     int transmit = u3 < bsdf->energy.transmit_share[wo.z > 0.0f ? 0 : 1];
@@ -700,8 +711,8 @@ static skin_interface_sample_t sample_compensation(const skin_interface_t *bsdf,
     skin_vec3_t wi = skin_vec3(r * cosf(phi), r * sinf(phi), side * z);
     if (wi.z == 0.0f)
         return s;
-    float pdf_single, pdf_comp, albedo_o;
-    float f = eval_single(bsdf, wo, wi, &pdf_single) + eval_compensation(bsdf, wo.z, wi.z, &pdf_comp, &albedo_o);
+    float pdf_single, pdf_comp;
+    float f = eval_single(bsdf, wo, wi, &pdf_single) + eval_compensation(bsdf, wo.z, albedo_o, wi.z, &pdf_comp);
     float pdf = albedo_o * pdf_single + pdf_comp;
     if (!(pdf > 0.0f))
         return s;
@@ -724,15 +735,14 @@ skin_interface_sample_t skin_interface_sample(const skin_interface_t *bsdf, skin
         return sample_single(bsdf, wo, u1, u2, u3);
 
     /* u3 chooses the strategy, then (rescaled) what that strategy uses it for */
-    float albedo_o = albedo_lookup(bsdf->energy.albedo[wo.z > 0.0f ? 0 : 1], fabsf(wo.z));
-    float p_comp = 1.0f - albedo_o;
+    float albedo_o = albedo_at(bsdf, wo.z), p_comp = 1.0f - albedo_o;
     if (u3 < p_comp)
-        return sample_compensation(bsdf, wo, u1, u2, fminf(u3 / p_comp, ONE_MINUS_ULP));
+        return sample_compensation(bsdf, wo, albedo_o, u1, u2, fminf(u3 / p_comp, ONE_MINUS_ULP));
     skin_interface_sample_t s = sample_single(bsdf, wo, u1, u2, fminf((u3 - p_comp) / albedo_o, ONE_MINUS_ULP));
     if (!s.flags)
         return s;
     float pdf_comp;
-    float f_comp = eval_compensation(bsdf, wo.z, s.wi.z, &pdf_comp, &albedo_o);
+    float f_comp = eval_compensation(bsdf, wo.z, albedo_o, s.wi.z, &pdf_comp);
     float pdf = albedo_o * s.pdf + pdf_comp;
     if (!(pdf > 0.0f))
         return no_sample();

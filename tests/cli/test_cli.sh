@@ -116,5 +116,21 @@ expect_error 2 --creates "$TMP/g2.exr" -- render "$TMP/good.json" -o "$TMP/g2.ex
 expect_error 2 --creates "$TMP/g3.exr" -- render "$TMP/good.json" -o "$TMP/g3.exr" --spp -1
 expect_error 2 -- render "$TMP/good.json"
 
+# ------------------------------------------------------------ render: Ctrl-C saves a valid partial image
+"$BIN" render "$TMP/good.json" -o "$TMP/partial.exr" --no-png --spp 1000000 --threads 1 >/dev/null 2>"$TMP/int.err" &
+pid=$!
+sleep 3
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 1 ] && ok || bad "interrupted render exited $rc, expected 1: $(cat "$TMP/int.err")"
+if command -v oiiotool >/dev/null && [ -s "$TMP/partial.exr" ]; then
+  spp=$(oiiotool --info -v "$TMP/partial.exr" | sed -n 's/^ *spp: *\([0-9]*\).*/\1/p')
+  if [ -n "$spp" ] && [ "$spp" -ge 0 ] && [ "$spp" -lt 1000000 ]; then ok; else bad "partial EXR spp '$spp'"; fi
+else
+  bad "interrupted render left no EXR"
+fi
+ls -a "$TMP" | grep -q 'skinvdb-tmp' && bad "interrupted render left a temporary" || ok
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]

@@ -4,25 +4,36 @@
  * (a) smooth limit: exact Fresnel (against Walter's closed form), R + T = 1 per incident
  *     direction, 0.02778 at normal incidence for n = 1.4, TIR beyond the critical angle
  *     from inside, Snell directions, the 1/eta^2 radiance factor;
- * (b) rough: the mean sampling weight (directional albedo) equals an independent
+ * (b) rough, single scattering (multiscatter = 0, the figures of the model without
+ *     compensation): the mean sampling weight (directional albedo) equals an independent
  *     estimate integrating eval |cos| over uniform sphere directions, for both
  *     distributions, several roughnesses and angles, from both sides; albedo <= 1; the
  *     sampler's success rate equals the integral of pdf; albedo -> 1 and the reflected
  *     share -> Fresnel as roughness -> 0;
  * (c) chi-square of sampled wi against pdf on a (cos theta, phi) grid of the sphere
- *     (reflection and transmission hemispheres together), Beckmann and GGX;
+ *     (reflection and transmission hemispheres together), Beckmann and GGX, for the
+ *     single-scattering sampler and for the full mixture with the compensation lobes;
  * (d) reciprocity: f(wo, wi) = f(wi, wo) for reflection; for transmission in radiance
  *     mode f(wo, wi) / n_wo^2 = f(wi, wo) / n_wi^2 (n_w: index on w's side), and the
  *     importance-mode f is the radiance-mode f with its arguments swapped (to 1e-4, looser
  *     within float reach of the critical angle of the microfacet);
  *     per sample: weight = f |cos| / pdf and pdf = skin_interface_pdf (to 2e-3, 5e-2
- *     within 0.6 deg of grazing, where float half vectors lose digits);
- * (e) ∫ D(m) m.z dm = 1 and ∫ G1(wo) max(0, wo.m) D(m) dm = wo.z (which checks Λ).
+ *     within 0.6 deg of grazing, where float half vectors lose digits); both for the
+ *     single-scattering lobes and for the full BSDF;
+ * (e) ∫ D(m) m.z dm = 1 and ∫ G1(wo) max(0, wo.m) D(m) dm = wo.z (which checks Λ);
+ * (f) energy compensation: the lobe constants satisfy the energy and reciprocity
+ *     equations of microfacet.c and split the outside's energy by 1 - Favg (Favg from an
+ *     independent double-precision integral); the tables are deterministic; the full
+ *     BSDF's directional albedo is 1 from both sides at 8 angles (beyond the critical
+ *     angle from inside too), 4 roughnesses and both distributions, and the tabulated
+ *     single-scattering albedo matches a Monte Carlo estimate of it; also with the denser
+ *     medium outside.
  * Fixed seeds; MC tolerances are 4 estimated standard errors.
  */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 #include "harness.h"
 #include "skin/microfacet.h"
@@ -113,6 +124,7 @@ static void test_defaults(void)
     skin_interface_t d = skin_interface_default();
     SKIN_CHECK(d.distribution == SKIN_MICROFACET_BECKMANN);
     SKIN_CHECK(d.alpha == 0.35f && d.eta == 1.4f && d.mode == SKIN_INTERFACE_RADIANCE);
+    SKIN_CHECK(d.multiscatter == 1);
     SKIN_CHECK(!skin_interface_is_specular(&d));
     skin_interface_t s0 = skin_interface_make(SKIN_MICROFACET_GGX, 0.0f, ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
     skin_interface_t s1 = skin_interface_make(SKIN_MICROFACET_GGX, 5e-4f, ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
@@ -134,15 +146,19 @@ static void test_smooth_energy(void)
 {
     skin_rng_t rng = skin_rng_make(101u, 0u, 0u);
     int bad_energy = 0, bad_geometry = 0, bad_radiance = 0, bad_tir = 0, tir = 0, n = 0;
+    skin_interface_t smooth[2][2];
+    for (int d = 0; d < 2; d++)
+        for (int mode = 0; mode < 2; mode++)
+            smooth[d][mode] = skin_interface_make(dists[d], 0.0f, ETA, 1.0f, (skin_interface_mode_t)mode);
     for (int i = 0; i < 4000; i++) {
         skin_vec3_t wo = uniform_sphere(&rng);
         if (fabsf(wo.z) < 1e-3f)
             continue;
         n++;
         for (int mode = 0; mode < 2; mode++) {
-            skin_interface_t bsdf = skin_interface_make(dists[i & 1], 0.0f, ETA, 1.0f, (skin_interface_mode_t)mode);
-            skin_interface_sample_t r = skin_interface_sample(&bsdf, wo, 0.5f, 0.5f, 0.0f);
-            skin_interface_sample_t t = skin_interface_sample(&bsdf, wo, 0.5f, 0.5f, ONE_MINUS_ULP);
+            const skin_interface_t *bsdf = &smooth[i & 1][mode];
+            skin_interface_sample_t r = skin_interface_sample(bsdf, wo, 0.5f, 0.5f, 0.0f);
+            skin_interface_sample_t t = skin_interface_sample(bsdf, wo, 0.5f, 0.5f, ONE_MINUS_ULP);
             float fresnel = skin_fresnel_dielectric(wo.z, ETA);
             float n_o = wo.z > 0.0f ? 1.0f : ETA, n_i = wo.z > 0.0f ? ETA : 1.0f;
             bad_geometry += r.flags != (SKIN_INTERFACE_REFLECTION | SKIN_INTERFACE_SPECULAR);
@@ -257,20 +273,20 @@ static void test_albedo_consistency(void)
 {
     static const float roughness[3] = {0.2f, 0.35f, 0.7f};
     static const double theta[4] = {0.0, 30.0, 60.0, 80.0};
-    uint64_t seed = 200u;
     for (int d = 0; d < 2; d++)
         for (int r = 0; r < 3; r++) {
             skin_interface_t bsdf = single_scattering(dists[d], roughness[r], SKIN_INTERFACE_IMPORTANCE);
             for (int t = 0; t < 4; t++)
                 for (int side = 0; side < 2; side++)
-                    check_albedo(&bsdf, theta[t], side ? -1.0f : 1.0f, seed++);
+                    check_albedo(&bsdf, theta[t], side ? -1.0f : 1.0f,
+                                 200u + (uint64_t)(((d * 3 + r) * 4 + t) * 2 + side));
             if (r != 1)
                 continue;
             /* radiance mode: the transmission weight carries 1/etap^2 in sample and eval alike */
             bsdf.mode = SKIN_INTERFACE_RADIANCE;
             for (int t = 1; t < 3; t++)
                 for (int side = 0; side < 2; side++)
-                    check_albedo(&bsdf, theta[t], side ? -1.0f : 1.0f, seed++);
+                    check_albedo(&bsdf, theta[t], side ? -1.0f : 1.0f, 248u + (uint64_t)((d * 2 + t - 1) * 2 + side));
         }
 }
 
@@ -418,8 +434,8 @@ static void check_chi_square(const skin_interface_t *bsdf, double theta_deg, flo
  * on: cosine-weighted lobes on both sides added to the microfacet lobes). */
 static void test_chi_square(void)
 {
-    uint64_t seed = 400u;
     for (int d = 0; d < 2; d++) {
+        uint64_t seed = 400u + 5u * (uint64_t)d, seed_full = 420u + 4u * (uint64_t)d;
         skin_interface_t r035 = single_scattering(dists[d], 0.35f, SKIN_INTERFACE_IMPORTANCE);
         skin_interface_t r07 = single_scattering(dists[d], 0.7f, SKIN_INTERFACE_IMPORTANCE);
         skin_interface_t r02 = single_scattering(dists[d], 0.2f, SKIN_INTERFACE_IMPORTANCE);
@@ -429,10 +445,10 @@ static void test_chi_square(void)
         check_chi_square(&r07, 70.0, 1.0f, seed++);
         check_chi_square(&r02, 20.0, -1.0f, seed++);
         r035.multiscatter = r07.multiscatter = 1;
-        check_chi_square(&r035, 40.0, 1.0f, seed++);
-        check_chi_square(&r035, 60.0, -1.0f, seed++);
-        check_chi_square(&r07, 70.0, 1.0f, seed++);
-        check_chi_square(&r07, 50.0, -1.0f, seed++);
+        check_chi_square(&r035, 40.0, 1.0f, seed_full++);
+        check_chi_square(&r035, 60.0, -1.0f, seed_full++);
+        check_chi_square(&r07, 70.0, 1.0f, seed_full++);
+        check_chi_square(&r07, 50.0, -1.0f, seed_full++);
     }
 }
 
@@ -453,42 +469,41 @@ static double refraction_min_cos(skin_vec3_t wo, skin_vec3_t wi)
     return fmin(c_o, c_i);
 }
 
-/* multiscatter 0: the microfacet lobes alone; 1: the full BSDF with the compensation. */
-static void check_reciprocity(int multiscatter)
+/* Over radiance-mode interfaces made[0..5]; multiscatter 0: the microfacet lobes alone,
+ * 1: the full BSDF with the compensation. */
+static void check_reciprocity(const skin_interface_t *made, int multiscatter)
 {
-    static const float roughness[3] = {0.1f, 0.35f, 0.8f};
     skin_rng_t rng = skin_rng_make(501u + (uint64_t)multiscatter, 0u, 0u);
     int reflection_pairs = 0, transmission_pairs = 0, bad_reflection = 0, bad_transmission = 0, bad_adjoint = 0,
         symmetric = 0, tails = 0;
-    for (int d = 0; d < 2; d++)
-        for (int r = 0; r < 3; r++) {
-            skin_interface_t rad = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
-            rad.multiscatter = multiscatter;
-            skin_interface_t imp = rad;
-            imp.mode = SKIN_INTERFACE_IMPORTANCE;
-            for (int i = 0; i < 60000; i++) {
-                skin_vec3_t wo = uniform_sphere(&rng), wi = uniform_sphere(&rng);
-                double f_oi = skin_interface_eval(&rad, wo, wi), f_io = skin_interface_eval(&rad, wi, wo);
-                if (!(f_oi > 0.0 || f_io > 0.0))
-                    continue;
-                if (!(f_oi > 1e-12 || f_io > 1e-12)) {
-                    tails += (f_oi > 0.0) != (f_io > 0.0); /* far tails: float D has ~1e-4 there */
-                    continue;
-                }
-                if (wo.z * wi.z > 0.0f) {
-                    reflection_pairs++;
-                    bad_reflection += mismatch(f_oi, f_io, 1e-4);
-                    bad_reflection += mismatch(skin_interface_eval(&imp, wo, wi), f_oi, 1e-6);
-                    continue;
-                }
-                transmission_pairs++;
-                double n_o = wo.z > 0.0f ? 1.0 : ETA, n_i = wi.z > 0.0f ? 1.0 : ETA;
-                double rel = 1e-4 + 1e-6 / refraction_min_cos(wo, wi);
-                bad_transmission += mismatch(f_oi / (n_o * n_o), f_io / (n_i * n_i), rel);
-                bad_adjoint += mismatch(skin_interface_eval(&imp, wo, wi), f_io, rel);
-                symmetric += !mismatch(f_oi, f_io, 1e-2);
+    for (int k = 0; k < 6; k++) {
+        skin_interface_t rad = made[k];
+        rad.multiscatter = multiscatter;
+        skin_interface_t imp = rad;
+        imp.mode = SKIN_INTERFACE_IMPORTANCE;
+        for (int i = 0; i < 60000; i++) {
+            skin_vec3_t wo = uniform_sphere(&rng), wi = uniform_sphere(&rng);
+            double f_oi = skin_interface_eval(&rad, wo, wi), f_io = skin_interface_eval(&rad, wi, wo);
+            if (!(f_oi > 0.0 || f_io > 0.0))
+                continue;
+            if (!(f_oi > 1e-12 || f_io > 1e-12)) {
+                tails += (f_oi > 0.0) != (f_io > 0.0); /* far tails: float D has ~1e-4 there */
+                continue;
             }
+            if (wo.z * wi.z > 0.0f) {
+                reflection_pairs++;
+                bad_reflection += mismatch(f_oi, f_io, 1e-4);
+                bad_reflection += mismatch(skin_interface_eval(&imp, wo, wi), f_oi, 1e-6);
+                continue;
+            }
+            transmission_pairs++;
+            double n_o = wo.z > 0.0f ? 1.0 : ETA, n_i = wi.z > 0.0f ? 1.0 : ETA;
+            double rel = 1e-4 + 1e-6 / refraction_min_cos(wo, wi);
+            bad_transmission += mismatch(f_oi / (n_o * n_o), f_io / (n_i * n_i), rel);
+            bad_adjoint += mismatch(skin_interface_eval(&imp, wo, wi), f_io, rel);
+            symmetric += !mismatch(f_oi, f_io, 1e-2);
         }
+    }
     SKIN_NOTE("reciprocity (%s): %d reflection pairs, %d transmission pairs with f > 1e-12",
               multiscatter ? "full BSDF" : "single scattering", reflection_pairs, transmission_pairs);
     SKIN_CHECK(reflection_pairs > 10000 && transmission_pairs > 10000);
@@ -501,46 +516,49 @@ static void check_reciprocity(int multiscatter)
 
 static void test_reciprocity(void)
 {
-    check_reciprocity(0);
-    check_reciprocity(1);
+    static const float roughness[3] = {0.1f, 0.35f, 0.8f};
+    skin_interface_t made[6];
+    for (int k = 0; k < 6; k++)
+        made[k] = skin_interface_make(dists[k / 3], roughness[k % 3], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+    check_reciprocity(made, 0);
+    check_reciprocity(made, 1);
 }
 
 /* Every sample: pdf equals skin_interface_pdf(wo, wi), weight equals f |wi.z| / pdf, the
  * flags name the side wi is on, and nothing is negative or NaN; for the single-scattering
  * sampler and for the full mixture. */
-static void check_sample_consistency(int multiscatter)
+static void check_sample_consistency(const skin_interface_t *made, int multiscatter)
 {
-    static const float roughness[4] = {0.01f, 0.1f, 0.35f, 1.0f};
     skin_rng_t rng = skin_rng_make(601u + (uint64_t)multiscatter, 0u, 0u);
     int samples = 0, bad_pdf = 0, bad_weight = 0, bad_flags = 0, bad_value = 0;
-    for (int d = 0; d < 2; d++)
-        for (int r = 0; r < 4; r++)
-            for (int mode = 0; mode < 2; mode++) {
-                skin_interface_t bsdf = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, (skin_interface_mode_t)mode);
-                bsdf.multiscatter = multiscatter;
-                for (int i = 0; i < 25000; i++) {
-                    skin_vec3_t wo = uniform_sphere(&rng);
-                    float u1 = skin_rng_uniform(&rng), u2 = skin_rng_uniform(&rng), u3 = skin_rng_uniform(&rng);
-                    skin_interface_sample_t s = skin_interface_sample(&bsdf, wo, u1, u2, u3);
-                    bad_value += !(s.weight >= 0.0f && s.weight < 1e30f && s.pdf >= 0.0f && s.pdf < 1e30f);
-                    if (s.flags == 0u) {
-                        bad_value += s.weight != 0.0f || s.pdf != 0.0f;
-                        continue;
-                    }
-                    samples++;
-                    float pdf;
-                    float f = skin_interface_eval_pdf(&bsdf, wo, s.wi, &pdf);
-                    int reflect = (s.flags & SKIN_INTERFACE_REFLECTION) != 0u;
-                    bad_flags += reflect != (s.wi.z * wo.z > 0.0f) || !(s.flags & SKIN_INTERFACE_GLOSSY);
-                    /* near grazing, wo + wi cancels and a float half vector is good to ~1e-4 rad,
-                     * which a lobe of alpha 0.01 turns into ~1 %; within 0.06 deg of grazing
-                     * (|z| < 1e-3, 0.2 % of the pairs) to ~1e-3 rad, tens of per cent */
-                    float grazing = fminf(fabsf(wo.z), fabsf(s.wi.z));
-                    double rel = grazing < 1e-3f ? 0.5 : (grazing < 0.01f ? 5e-2 : 2e-3);
-                    bad_pdf += mismatch(s.pdf, pdf, rel) || mismatch(pdf, skin_interface_pdf(&bsdf, wo, s.wi), 0.0);
-                    bad_weight += mismatch(s.weight, f * fabsf(s.wi.z) / s.pdf, rel);
+    for (int k = 0; k < 8; k++)
+        for (int mode = 0; mode < 2; mode++) {
+            skin_interface_t bsdf = made[k];
+            bsdf.mode = (skin_interface_mode_t)mode;
+            bsdf.multiscatter = multiscatter;
+            for (int i = 0; i < 25000; i++) {
+                skin_vec3_t wo = uniform_sphere(&rng);
+                float u1 = skin_rng_uniform(&rng), u2 = skin_rng_uniform(&rng), u3 = skin_rng_uniform(&rng);
+                skin_interface_sample_t s = skin_interface_sample(&bsdf, wo, u1, u2, u3);
+                bad_value += !(s.weight >= 0.0f && s.weight < 1e30f && s.pdf >= 0.0f && s.pdf < 1e30f);
+                if (s.flags == 0u) {
+                    bad_value += s.weight != 0.0f || s.pdf != 0.0f;
+                    continue;
                 }
+                samples++;
+                float pdf;
+                float f = skin_interface_eval_pdf(&bsdf, wo, s.wi, &pdf);
+                int reflect = (s.flags & SKIN_INTERFACE_REFLECTION) != 0u;
+                bad_flags += reflect != (s.wi.z * wo.z > 0.0f) || !(s.flags & SKIN_INTERFACE_GLOSSY);
+                /* near grazing, wo + wi cancels and a float half vector is good to ~1e-4 rad,
+                 * which a lobe of alpha 0.01 turns into ~1 %; within 0.06 deg of grazing
+                 * (|z| < 1e-3, 0.2 % of the pairs) to ~1e-3 rad, tens of per cent */
+                float grazing = fminf(fabsf(wo.z), fabsf(s.wi.z));
+                double rel = grazing < 1e-3f ? 0.5 : (grazing < 0.01f ? 5e-2 : 2e-3);
+                bad_pdf += mismatch(s.pdf, pdf, rel) || mismatch(pdf, skin_interface_pdf(&bsdf, wo, s.wi), 0.0);
+                bad_weight += mismatch(s.weight, f * fabsf(s.wi.z) / s.pdf, rel);
             }
+        }
     SKIN_NOTE("sample consistency (%s): %d samples, %d pdf and %d weight mismatches",
               multiscatter ? "full BSDF" : "single scattering", samples, bad_pdf, bad_weight);
     SKIN_CHECK(samples > 300000);
@@ -552,8 +570,12 @@ static void check_sample_consistency(int multiscatter)
 
 static void test_sample_consistency(void)
 {
-    check_sample_consistency(0);
-    check_sample_consistency(1);
+    static const float roughness[4] = {0.01f, 0.1f, 0.35f, 1.0f};
+    skin_interface_t made[8];
+    for (int k = 0; k < 8; k++)
+        made[k] = skin_interface_make(dists[k / 4], roughness[k % 4], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+    check_sample_consistency(made, 0);
+    check_sample_consistency(made, 1);
 }
 
 /* ---------------------------------------------------------------- (e) distributions */
@@ -611,28 +633,40 @@ static void test_projected_area(void)
 
 /* ---------------------------------------------------------------- (f) energy compensation */
 
-/* The albedo from the sampler, (u1, u2, u3) on a jittered grid^3 with one point per cell;
- * independent replicas of the grid give the standard error. */
-static estimate_t albedo_stratified(const skin_interface_t *bsdf, skin_vec3_t wo, int grid, int replicas,
-                                    uint64_t seed)
+/* Directional albedos of `target` from `proposal`'s sampler, (u1, u2, u3) on a jittered
+ * grid^3 with one point per cell: the full BSDF's ∫ f |cos| as the mean of
+ * f_target |wi.z| / pdf_proposal, and its single-scattering part's (multiscatter off).
+ * With proposal = target the first is the mean sampling weight. Independent replicas of
+ * the grid give the standard errors. */
+static void albedo_importance(const skin_interface_t *target, const skin_interface_t *proposal, skin_vec3_t wo,
+                              int grid, int replicas, uint64_t seed, estimate_t *full, estimate_t *single)
 {
+    skin_interface_t target_single = *target;
+    target_single.multiscatter = 0;
     skin_rng_t rng = skin_rng_make(seed, 4u, 0u);
-    double sum = 0.0, sum2 = 0.0, cells = (double)grid * grid * grid;
+    double sum = 0.0, sum2 = 0.0, single_sum = 0.0, single_sum2 = 0.0, cells = (double)grid * grid * grid;
     for (int r = 0; r < replicas; r++) {
-        double total = 0.0;
+        double total = 0.0, single_total = 0.0;
         for (int i = 0; i < grid; i++)
             for (int j = 0; j < grid; j++)
                 for (int k = 0; k < grid; k++) {
-                    float u1 = ((float)i + skin_rng_uniform(&rng)) / (float)grid;
-                    float u2 = ((float)j + skin_rng_uniform(&rng)) / (float)grid;
-                    float u3 = ((float)k + skin_rng_uniform(&rng)) / (float)grid;
-                    total += skin_interface_sample(bsdf, wo, fminf(u1, ONE_MINUS_ULP), fminf(u2, ONE_MINUS_ULP),
-                                                   fminf(u3, ONE_MINUS_ULP)).weight;
+                    float u1 = fminf(((float)i + skin_rng_uniform(&rng)) / (float)grid, ONE_MINUS_ULP);
+                    float u2 = fminf(((float)j + skin_rng_uniform(&rng)) / (float)grid, ONE_MINUS_ULP);
+                    float u3 = fminf(((float)k + skin_rng_uniform(&rng)) / (float)grid, ONE_MINUS_ULP);
+                    skin_interface_sample_t s = skin_interface_sample(proposal, wo, u1, u2, u3);
+                    if (s.flags == 0u)
+                        continue;
+                    double cos_pdf = fabsf(s.wi.z) / s.pdf;
+                    total += proposal == target ? s.weight : skin_interface_eval(target, wo, s.wi) * cos_pdf;
+                    single_total += skin_interface_eval(&target_single, wo, s.wi) * cos_pdf;
                 }
         sum += total / cells;
         sum2 += (total / cells) * (total / cells);
+        single_sum += single_total / cells;
+        single_sum2 += (single_total / cells) * (single_total / cells);
     }
-    return estimate_finish(sum, sum2, replicas);
+    *full = estimate_finish(sum, sum2, replicas);
+    *single = estimate_finish(single_sum, single_sum2, replicas);
 }
 
 /* Favg = 2 ∫ F(mu) mu dmu from outside, double precision, midpoint rule. */
@@ -674,64 +708,84 @@ static void test_energy_constants(void)
             /* the table really is E: 1 at no loss, falling to its minimum inside */
             SKIN_CHECK(skin_interface_single_albedo(&b, 1.0f) > 0.8f && skin_interface_single_albedo(&b, 1.0f) <= 1.0f);
             if (r == 1) {
-                skin_interface_t again = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+                skin_interface_t again =
+                    skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
                 SKIN_CHECK(memcmp(&again.energy, &b.energy, sizeof b.energy) == 0);
             }
         }
     SKIN_NOTE("Favg for n = 1.4 from outside: %.6f (double-precision reference)", favg);
+    clock_t start = clock();
+    for (int d = 0; d < 2; d++)
+        skin_interface_make(dists[d], 0.35f, ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+    SKIN_NOTE("skin_interface_make with its tables: %.1f ms (mean of Beckmann and GGX)",
+              1e3 * (double)(clock() - start) / CLOCKS_PER_SEC / 2.0);
     skin_interface_t smooth = skin_interface_make(SKIN_MICROFACET_GGX, 0.0f, ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
-    SKIN_CHECK(smooth.energy.reflect[0] == 0.0f && smooth.energy.transmit[0] == 0.0f && smooth.energy.reflect[1] == 0.0f);
+    SKIN_CHECK(smooth.energy.reflect[0] == 0.0f && smooth.energy.reflect[1] == 0.0f);
+    SKIN_CHECK(smooth.energy.transmit[0] == 0.0f && smooth.energy.transmit[1] == 0.0f);
     SKIN_CHECK(skin_interface_single_albedo(&smooth, -0.5f) == 1.0f);
 }
 
-/* The tabulated single-scattering albedo E(mu) against the single-scattering sampler. */
-static void check_albedo_table(const skin_interface_t *single, double theta_deg, float side, uint64_t seed,
-                               double *worst)
-{
-    skin_vec3_t wo = direction_deg(theta_deg, 0.4, side);
-    estimate_t a = albedo_stratified(single, wo, 10, 32, seed);
-    double table = skin_interface_single_albedo(single, wo.z);
-    double diff = fabs(table - a.mean);
-    *worst = diff > *worst ? diff : *worst;
-    SKIN_CHECK_NEAR(table, a.mean, 4.0 * a.se + 3e-4);
-}
-
-/* Directional albedo of the full BSDF in importance mode: 1 for every wo on both sides
- * (4 sigma of a stratified estimate of the sampler's mean weight), where the single-
- * scattering model alone loses up to half of it. Also the table of E against the sampler. */
+/* Directional albedo of the full BSDF in importance mode: 1 for every wo on both sides,
+ * within 4 sigma of a stratified Monte Carlo estimate, where the single-scattering model
+ * alone loses up to half of it; and the tabulated E(wo) against the same estimate of the
+ * single-scattering albedo. GGX: the sampler's own weights. Beckmann: eval, importance-
+ * sampled with the GGX sampler of the same alpha — Beckmann's sampler draws D(m) m.z, not
+ * the visible normals, and its weights spread with sd ~1 at grazing (sample and eval are
+ * tied together by the consistency and chi-square tests). */
 static void test_energy_conservation(void)
 {
     static const float roughness[4] = {0.1f, 0.35f, 0.7f, 1.0f};
     static const double theta[8] = {0.0, 25.0, 45.0, 50.0, 60.0, 70.0, 80.0, 87.0};
     uint64_t seed = 700u;
-    double worst_sigma = 0.0, worst_table = 0.0, largest_se = 0.0, lowest_single = 1.0;
-    for (int d = 0; d < 2; d++)
-        for (int r = 0; r < 4; r++) {
-            skin_interface_t full = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_IMPORTANCE);
-            skin_interface_t single = full;
-            single.multiscatter = 0;
+    double worst_sigma = 0.0, worst_table = 0.0, worst_table_sigma = 0.0, largest_se = 0.0, lowest_single = 1.0;
+    for (int r = 0; r < 4; r++) {
+        skin_interface_t ggx =
+            skin_interface_make(SKIN_MICROFACET_GGX, roughness[r], ETA, 1.0f, SKIN_INTERFACE_IMPORTANCE);
+        skin_interface_t beckmann = skin_interface_make(SKIN_MICROFACET_BECKMANN, roughness[r], ETA, 1.0f,
+                                                        SKIN_INTERFACE_IMPORTANCE);
+        for (int d = 0; d < 2; d++)
             for (int side = 0; side < 2; side++)
                 for (int t = 0; t < 8; t++) {
-                    float sign = side ? -1.0f : 1.0f;
-                    skin_vec3_t wo = direction_deg(theta[t], 0.4, sign);
-                    estimate_t a = albedo_stratified(&full, wo, 12, 48, seed++);
-                    double z = (a.mean - 1.0) / a.se;
+                    const skin_interface_t *target = d ? &ggx : &beckmann;
+                    skin_vec3_t wo = direction_deg(theta[t], 0.4, side ? -1.0f : 1.0f);
+                    estimate_t full, single;
+                    albedo_importance(target, &ggx, wo, 14, 48, seed++, &full, &single);
+                    double table = skin_interface_single_albedo(target, wo.z);
+                    double z = (full.mean - 1.0) / full.se, z_table = (single.mean - table) / single.se;
                     worst_sigma = fabs(z) > fabs(worst_sigma) ? z : worst_sigma;
-                    largest_se = a.se > largest_se ? a.se : largest_se;
-                    SKIN_CHECK_NEAR(a.mean, 1.0, 4.0 * a.se);
-                    SKIN_CHECK(a.se < 1e-3); /* the check has teeth */
-                    check_albedo_table(&single, theta[t], sign, seed++, &worst_table);
-                    float e = skin_interface_single_albedo(&single, wo.z);
-                    lowest_single = e < lowest_single ? e : lowest_single;
-                    if (t == 4)
-                        SKIN_NOTE("%-8s r %.2f %s 60 deg: full albedo %.5f +- %.5f, single scattering %.4f",
-                                  dist_names[d], roughness[r], side ? "in " : "out", a.mean, a.se, e);
+                    worst_table_sigma = fabs(z_table) > fabs(worst_table_sigma) ? z_table : worst_table_sigma;
+                    worst_table = fmax(worst_table, fabs(single.mean - table));
+                    largest_se = fmax(largest_se, fmax(full.se, single.se));
+                    lowest_single = fmin(lowest_single, table);
+                    SKIN_CHECK_NEAR(full.mean, 1.0, 4.0 * full.se);
+                    SKIN_CHECK_NEAR(single.mean, table, 4.0 * single.se);
+                    SKIN_CHECK(full.se < 1.5e-3 && single.se < 1.5e-3); /* the checks have teeth */
+                    if (t == 4 || t == 7)
+                        SKIN_NOTE("%-8s r %.2f %s %2.0f deg: full albedo %.5f +- %.5f; single scattering %.5f +- %.5f, "
+                                  "table %.5f",
+                                  dist_names[d], roughness[r], side ? "in " : "out", theta[t], full.mean, full.se,
+                                  single.mean, single.se, table);
                 }
-        }
-    SKIN_NOTE("full albedo over 128 directions: worst deviation %.2f sigma, largest sigma %.1e", worst_sigma,
+    }
+    SKIN_NOTE("full albedo over 128 directions: worst deviation from 1 %.2f sigma, largest sigma %.1e", worst_sigma,
               largest_se);
-    SKIN_NOTE("table of E against the single-scattering sampler: worst |diff| %.1e", worst_table);
+    SKIN_NOTE("table of E: worst deviation from the estimate %.1e (%.2f sigma)", worst_table, worst_table_sigma);
     SKIN_CHECK(lowest_single < 0.6); /* what the compensation puts back is not small */
+
+    /* the denser medium outside (eta = 1 / 1.4: total internal reflection from outside) */
+    skin_interface_t bubble = skin_interface_make(SKIN_MICROFACET_GGX, 0.5f, 1.0f, ETA, SKIN_INTERFACE_IMPORTANCE);
+    for (int side = 0; side < 2; side++)
+        for (int t = 0; t < 8; t += 3) {
+            skin_vec3_t wo = direction_deg(theta[t], 0.4, side ? -1.0f : 1.0f);
+            estimate_t full, single;
+            albedo_importance(&bubble, &bubble, wo, 14, 48, seed++, &full, &single);
+            SKIN_CHECK_NEAR(full.mean, 1.0, 4.0 * full.se);
+            SKIN_CHECK_NEAR(single.mean, skin_interface_single_albedo(&bubble, wo.z), 4.0 * single.se);
+            SKIN_CHECK(full.se < 1.5e-3);
+            if (t == 6)
+                SKIN_NOTE("GGX r 0.50 eta 1/1.4 %s 80 deg: full albedo %.5f +- %.5f, single scattering %.4f",
+                          side ? "in " : "out", full.mean, full.se, single.mean);
+        }
 }
 
 int main(void)

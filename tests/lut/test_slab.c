@@ -150,6 +150,34 @@ static void test_energy_conservation(void)
     SKIN_CHECK_NEAR(r.specular[2], 0.027778, 4.0 * sqrt(0.027778 * 0.972222 / 50000.0));
 }
 
+static void test_semi_infinite_white(void)
+{
+    /* Non-absorbing half-space: everything not reflected specularly comes back out. With a
+     * smooth surface every packet keeps weight 1, so the balance is exact per path once
+     * the few paths given up (heavy-tailed return times) are counted. */
+    skin_context_t ctx = {0};
+    skin_slab_params_t p = uniform_slab(0.0, 5.0, 0.0, 0.1, INFINITY);
+    p.ior = 1.4;
+    p.roughness = 0.0;
+    p.paths = 2000;
+    p.estimator = SKIN_SLAB_PER_CHANNEL;
+    p.channel_mask = 1;
+    skin_slab_result_t r;
+    SKIN_CHECK(skin_slab_run(&ctx, &p, &r) == SKIN_OK);
+    double lost = (double)r.lost_paths / 2000.0;
+    SKIN_NOTE("white half-space, smooth: Rd %.5f + specular %.5f + lost %.5f", r.rd[0], r.specular[0], lost);
+    SKIN_CHECK_NEAR(r.rd[0] + r.specular[0] + lost, 1.0, 1e-6);
+    SKIN_CHECK(lost < 0.02);
+    /* Rough interface (multiple-scattering compensated): the same balance on average. */
+    p.roughness = 0.35;
+    SKIN_CHECK(skin_slab_run(&ctx, &p, &r) == SKIN_OK);
+    lost = (double)r.lost_paths / 2000.0;
+    double sigma = r.rd_stderr[0] + sqrt(r.specular[0] / 2000.0);
+    SKIN_NOTE("white half-space, rough 0.35: Rd %.5f ± %.5f + specular %.5f + lost %.5f", r.rd[0], r.rd_stderr[0],
+              r.specular[0], lost);
+    SKIN_CHECK_NEAR(r.rd[0] + r.specular[0] + lost, 1.0, 4.0 * sigma + 1e-4);
+}
+
 static void test_estimators_agree_on_skin(void)
 {
     skin_context_t ctx = {0};
@@ -240,6 +268,7 @@ int main(void)
     SKIN_RUN(test_mcml_reference);
     SKIN_RUN(test_chandrasekhar_half_space);
     SKIN_RUN(test_energy_conservation);
+    SKIN_RUN(test_semi_infinite_white);
     SKIN_RUN(test_estimators_agree_on_skin);
     SKIN_RUN(test_thread_count_invariance);
     SKIN_RUN(test_validation);
