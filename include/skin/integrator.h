@@ -59,6 +59,8 @@ typedef struct skin_kernel_object {
     skin_interface_t interface;     /* skin and dielectric: the surface BSDF (radiance mode) */
     skin_medium_t layer[2];         /* skin: epidermis and dermis, committed, per scene unit */
     skin_rgb_t albedo;              /* diffuse reflectance */
+    const float *normal_map;        /* optional tangent-space normal map, RGB in [0, 1] (not owned) */
+    int normal_map_width, normal_map_height;
 } skin_kernel_object_t;
 
 typedef struct skin_kernel_settings {

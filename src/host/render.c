@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "skin/bio.h"
+#include "skin/image.h"
 #include "skin/light_set.h"
 #include "skin/progress.h"
 #include "skin/shapes.h"
@@ -32,6 +33,7 @@ struct skin_render {
     skin_kernel_object_t *objects;  /* [object_count] */
     int object_count;
     skin_light_set_host_t *lights;
+    skin_image_t *normal_maps;      /* [object_count], RGB; empty where an object has none */
     skin_kernel_data_t kd;
     int spp;
     uint64_t seed;
@@ -158,13 +160,40 @@ static skin_result_t build_skin_media(skin_context_t *ctx, const skin_scene_desc
     return SKIN_OK;
 }
 
+/* The object's tangent-space normal map as linear RGB (8-bit maps store (n + 1) / 2, not sRGB). */
+static skin_result_t load_normal_map(skin_context_t *ctx, skin_render_t *r, const skin_scene_desc_t *scene, int i)
+{
+    const char *path = scene->objects[i].normal_map;
+    if (!path[0])
+        return SKIN_OK;
+    skin_image_t *img = &r->normal_maps[i];
+    skin_result_t res = skin_image_read(ctx, path, SKIN_IMAGE_READ_LINEAR, img);
+    if (res != SKIN_OK)
+        return res;
+    if (img->channels < 3)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: a normal map needs 3 channels, has %d", path, img->channels);
+    size_t first = 0;
+    if (skin_image_count_nonfinite(img, &first))
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: non-finite texel values (first at value %zu)", path, first);
+    if (img->channels > 3) { /* keep R, G, B */
+        for (size_t p = 0; p < (size_t)img->width * (size_t)img->height; ++p)
+            for (int c = 0; c < 3; ++c)
+                img->pixels[3 * p + (size_t)c] = img->pixels[(size_t)img->channels * p + (size_t)c];
+    }
+    r->objects[i].normal_map = img->pixels;
+    r->objects[i].normal_map_width = img->width;
+    r->objects[i].normal_map_height = img->height;
+    return SKIN_OK;
+}
+
 static skin_result_t build_objects(skin_context_t *ctx, skin_render_t *r, const skin_scene_desc_t *scene)
 {
     int n = scene->object_count;
     r->objects = calloc((size_t)(n ? n : 1), sizeof *r->objects);
     r->meshes = calloc((size_t)(2 * n + 1), sizeof *r->meshes);
     r->geoms = calloc((size_t)(2 * n + 1), sizeof *r->geoms);
-    if (!r->objects || !r->meshes || !r->geoms)
+    r->normal_maps = calloc((size_t)(n ? n : 1), sizeof *r->normal_maps);
+    if (!r->objects || !r->meshes || !r->geoms || !r->normal_maps)
         return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", scene->path);
     r->object_count = n;
     for (int i = 0; i < n; ++i) {
@@ -182,7 +211,8 @@ static skin_result_t build_objects(skin_context_t *ctx, skin_render_t *r, const 
             ko->kind = SKIN_GEOM_SKIN_OUTER;
             ko->interface = skin_interface_make((skin_microfacet_distribution_t)o->distribution, (float)o->roughness,
                                                 (float)o->ior, 1.0f, SKIN_INTERFACE_RADIANCE);
-            if ((res = build_skin_media(ctx, scene, i, ko)) != SKIN_OK)
+            if ((res = build_skin_media(ctx, scene, i, ko)) != SKIN_OK ||
+                (res = load_normal_map(ctx, r, scene, i)) != SKIN_OK)
                 return res;
             skin_mesh_t *inner = &r->meshes[r->mesh_count++];
             uint32_t folded = 0;
@@ -331,6 +361,9 @@ void skin_render_destroy(skin_render_t **handle)
     free(r->meshes);
     free(r->geoms);
     free(r->objects);
+    for (int i = 0; r->normal_maps && i < r->object_count; ++i)
+        skin_image_destroy(&r->normal_maps[i]);
+    free(r->normal_maps);
     skin_light_set_destroy(&r->lights);
     free(r);
     *handle = NULL;

@@ -52,6 +52,51 @@ typedef struct surface_hit {
     int prim;         /* triangle */
 } surface_hit_t;
 
+/* ---------------------------------------------------------------- normal maps */
+
+/* Bilinear texel of an RGB map at (u, v), wrapping; v = 0 is the image's bottom row (OBJ). */
+static skin_vec3_t normal_map_texel(const skin_kernel_object_t *obj, skin_uv_t uv)
+{
+    int w = obj->normal_map_width, h = obj->normal_map_height;
+    float x = (uv.u - floorf(uv.u)) * (float)w - 0.5f, y = (1.0f - (uv.v - floorf(uv.v))) * (float)h - 0.5f;
+    float fx = floorf(x), fy = floorf(y), ax = x - fx, ay = y - fy;
+    int x0 = (int)fx, y0 = (int)fy;
+    float c[3] = {0.0f, 0.0f, 0.0f};
+    for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+            int xi = ((x0 + i) % w + w) % w, yj = ((y0 + j) % h + h) % h;
+            float wgt = (i ? ax : 1.0f - ax) * (j ? ay : 1.0f - ay);
+            const float *t = obj->normal_map + 3 * ((size_t)yj * (size_t)w + (size_t)xi);
+            c[0] += wgt * t[0], c[1] += wgt * t[1], c[2] += wgt * t[2];
+        }
+    return skin_vec3(2.0f * c[0] - 1.0f, 2.0f * c[1] - 1.0f, 2.0f * c[2] - 1.0f);
+}
+
+/* The shading normal ns perturbed by the object's tangent-space normal map (tangent and
+ * bitangent from the triangle's UV derivatives, OpenGL convention: +y along +v). */
+static skin_vec3_t apply_normal_map(const skin_kernel_object_t *obj, const skin_mesh_t *m, uint32_t prim, float u,
+                                    float v, skin_vec3_t ns)
+{
+    const uint32_t *tri = m->triangles + 3 * prim;
+    const skin_uv_t *c = m->uvs + 3 * prim;
+    skin_vec3_t e1 = skin_vec3_sub(m->positions[tri[1]], m->positions[tri[0]]);
+    skin_vec3_t e2 = skin_vec3_sub(m->positions[tri[2]], m->positions[tri[0]]);
+    float du1 = c[1].u - c[0].u, dv1 = c[1].v - c[0].v, du2 = c[2].u - c[0].u, dv2 = c[2].v - c[0].v;
+    float det = du1 * dv2 - du2 * dv1;
+    if (!(fabsf(det) > 1e-12f))
+        return ns;
+    skin_vec3_t t = skin_vec3_scale(skin_vec3_sub(skin_vec3_scale(e1, dv2), skin_vec3_scale(e2, dv1)), 1.0f / det);
+    t = skin_vec3_normalize(skin_vec3_madd(t, ns, -skin_vec3_dot(t, ns)));
+    skin_vec3_t b = skin_vec3_cross(ns, t);
+    if (det < 0.0f)
+        b = skin_vec3_neg(b);
+    skin_vec3_t n = normal_map_texel(obj, skin_mesh_uv_at(m, prim, u, v));
+    skin_vec3_t p = skin_vec3_add(skin_vec3_add(skin_vec3_scale(t, n.x), skin_vec3_scale(b, n.y)),
+                                  skin_vec3_scale(ns, n.z));
+    p = skin_vec3_normalize(p);
+    return skin_vec3_dot(p, ns) > 0.05f ? p : ns;
+}
+
 /* ---------------------------------------------------------------- ray casts */
 
 static int cast(const skin_kernel_data_t *kd, skin_vec3_t origin, skin_vec3_t dir, float t_far,
@@ -91,6 +136,10 @@ static int cast(const skin_kernel_data_t *kd, skin_vec3_t origin, skin_vec3_t di
     skin_vec3_t ns = skin_vec3(w * n0.x + u * n1.x + v * n2.x, w * n0.y + u * n1.y + v * n2.y,
                                w * n0.z + u * n1.z + v * n2.z);
     ns = skin_vec3_normalize(ns);
+    ns = skin_vec3_dot(ns, hit->ng) > 0.0f ? ns : hit->ng;
+    const skin_kernel_object_t *obj = &kd->objects[g->object];
+    if (obj->normal_map && g->kind == SKIN_GEOM_SKIN_OUTER)
+        ns = apply_normal_map(obj, m, rh.hit.primID, u, v, ns);
     hit->ns = skin_vec3_dot(ns, hit->ng) > 0.0f ? ns : hit->ng;
     return 1;
 }
