@@ -22,5 +22,8 @@ $BIN render scenes/sphere.json -o out/sphere.exr --spp "${SKIN_DEMO_SPP:-64}"
 echo "== render: the bundled head, homogeneous skin, studio environment"
 $BIN render scenes/head_homogeneous.json -o out/head_homogeneous.exr --spp "${SKIN_DEMO_SPP:-64}"
 
+echo "== figures: the paper's Figs. 5-7 as contact sheets (quick settings; tools/figures.sh for the full ones)"
+bash tools/figures.sh --bin "$BIN" --size 64 --spp 8 --out out/figures
+
 echo "== done: outputs in out/"
 ls -l out

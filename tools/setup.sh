@@ -17,6 +17,7 @@ packages=(
   openimageio-tools python3-imath
   # grid inspection, used by tests (vdb_print) and handy for users
   libopenvdb-tools libnanovdb-tools
+  fonts-dejavu-core  # the face tools/figures.sh labels its sheets with (oiiotool --text)
 )
 
 missing=()

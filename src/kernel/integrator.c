@@ -234,7 +234,12 @@ static void interface_nee(const skin_kernel_data_t *kd, const path_state_t *path
         return;
     float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
     float scale = f * wi.z * weight / ls.pdf;
-    add_light(path, skin_rgb_mul(path->throughput, skin_rgb_scale(ls.Li, scale)), out);
+    /* Light reaching the camera by reflection off the skin it has not entered yet is the
+     * specular AOV's, whether the light or the BSDF sampled it. */
+    path_state_t as_seen = *path;
+    if (!as_seen.entered_skin && wo.z > 0.0f && kd->geoms[hit->geom].kind == SKIN_GEOM_SKIN_OUTER)
+        as_seen.specular_path = 1;
+    add_light(&as_seen, skin_rgb_mul(path->throughput, skin_rgb_scale(ls.Li, scale)), out);
 }
 
 /* A dielectric interface (the skin's surface or a glass object). 0 ends the path. */
