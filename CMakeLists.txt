@@ -155,7 +155,40 @@ add_library(skin_render STATIC
   src/kernel/integrator.c
 )
 target_include_directories(skin_render PUBLIC include PRIVATE src)
-target_link_libraries(skin_render PUBLIC skin_film skin_scene skin_mesh skin_kernel skin_io skin_host embree PRIVATE OpenMP::OpenMP_C)
+target_link_libraries(skin_render PUBLIC skin_film skin_scene skin_mesh skin_voxel skin_kernel skin_io skin_host embree PRIVATE OpenMP::OpenMP_C)
+
+# --- voxelize (begin)
+# skin_voxelize: mesh + coefficient texture → sdf/melanin/blend/hemoglobin grids (.vdb, .nvdb);
+# NanoVDB validation and `info` descriptions. vdb_adapter.cpp is the only OpenVDB unit.
+add_library(skin_voxelize STATIC
+  voxelize/voxelize.c
+  voxelize/nvdb.c
+  voxelize/grid_file.c
+  voxelize/vdb_adapter.cpp
+)
+target_include_directories(skin_voxelize PUBLIC include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(skin_voxelize PUBLIC skin_mesh skin_io skin_host
+  PRIVATE OpenVDB::openvdb OpenVDB::nanovdb TBB::tbb PkgConfig::JANSSON OpenMP::OpenMP_C)
+# No link-time optimisation here: it would re-optimise OpenVDB's templates at every link.
+set_target_properties(skin_voxelize PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
+# --- voxelize (end)
+
+# --- voxel medium (begin)
+# skin_voxel: the renderer's validating .nvdb loader and the host build of the voxel volume
+# (grids bound, constants in scene units, majorant blocks). The kernel half,
+# src/kernel/voxel.c (PNanoVDB sampling and the block DDA), is compiled into skin_kernel:
+# medium.c dispatches to it, so every user of the medium links it. PNanoVDB is header-only
+# and included as <nanovdb/PNanoVDB.h>, hence the parent of OpenVDB's nanovdb include dir.
+get_filename_component(SKIN_NANOVDB_PARENT "${OpenVDB_nanovdb_INCLUDE_DIR}" DIRECTORY)
+target_sources(skin_kernel PRIVATE src/kernel/voxel.c)
+target_include_directories(skin_kernel PRIVATE ${SKIN_NANOVDB_PARENT})
+add_library(skin_voxel STATIC
+  src/io/nvdb_load.c
+  src/host/voxel_volume.c
+)
+target_include_directories(skin_voxel PUBLIC include PRIVATE ${SKIN_NANOVDB_PARENT})
+target_link_libraries(skin_voxel PUBLIC skin_kernel skin_host)
+# --- voxel medium (end)
 
 # ---------------------------------------------------------------- the CLI
 add_executable(skinvdb
@@ -169,9 +202,13 @@ add_executable(skinvdb
   # --- cli: merge (begin)
   src/cli/cmd_merge.c
   # --- cli: merge (end)
+  # --- cli: voxelize (begin)
+  src/cli/cmd_voxelize.c
+  src/cli/cmd_info.c
+  # --- cli: voxelize (end)
 )
 target_include_directories(skinvdb PRIVATE src)
-target_link_libraries(skinvdb PRIVATE skin_render skin_lut skin_film skin_scene skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
+target_link_libraries(skinvdb PRIVATE skin_voxelize skin_render skin_lut skin_film skin_scene skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
 target_compile_definitions(skinvdb PRIVATE SKIN_SHARED_DIR="${SKIN_SHARED_DIR}")
 
 # ---------------------------------------------------------------- tests

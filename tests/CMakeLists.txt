@@ -21,6 +21,7 @@ skin_unit_test(test_image io/test_image.c skin_io)
 # --- tests: images (end)
 skin_unit_test(test_slab lut/test_slab.c skin_lut)
 skin_unit_test(test_render render/test_render.c skin_render skin_lut)
+skin_unit_test(test_voxel_render render/test_voxel_render.c skin_render skin_voxelize)
 skin_unit_test(test_trends render/test_trends.c skin_render)
 # --- tests: scene (begin)
 skin_unit_test(test_scene host/test_scene.c skin_scene)
@@ -47,3 +48,20 @@ set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CU
 # Distributed rendering on localhost with GNU parallel (by seed and by crop, then merge).
 add_test(NAME cli_parallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_parallel.sh $<TARGET_FILE:skinvdb>)
 set_tests_properties(cli_parallel PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+
+# --- tests: voxel medium (begin)
+# make_nvdb writes the analytic NanoVDB fixtures (NanoVDB's header-only GridBuilder);
+# test_voxel runs it into its temporary folder first.
+add_executable(make_nvdb kernel/make_nvdb.cpp)
+target_link_libraries(make_nvdb PRIVATE OpenVDB::nanovdb Threads::Threads)
+skin_unit_test(test_voxel kernel/test_voxel.c skin_voxel)
+target_compile_definitions(test_voxel PRIVATE SKIN_MAKE_NVDB="$<TARGET_FILE:make_nvdb>")
+add_dependencies(test_voxel make_nvdb)
+# --- tests: voxel medium (end)
+
+# --- tests: voxelize (begin)
+skin_unit_test(test_voxelize voxelize/test_voxelize.c skin_voxelize)
+# The CLI: outputs read by vdb_print / nanovdb_print, info, error convention.
+add_test(NAME cli_voxelize COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/voxelize/test_voxelize_cli.sh $<TARGET_FILE:skinvdb>)
+set_tests_properties(cli_voxelize PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;SKIN_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+# --- tests: voxelize (end)

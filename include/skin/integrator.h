@@ -57,7 +57,9 @@ enum { SKIN_LAYER_EPIDERMIS = 0, SKIN_LAYER_DERMIS = 1 };
 typedef struct skin_kernel_object {
     skin_geom_kind_t kind;          /* SKIN_GEOM_SKIN_OUTER for skin objects */
     skin_interface_t interface;     /* skin and dielectric: the surface BSDF (radiance mode) */
-    skin_medium_t layer[2];         /* skin: epidermis and dermis, committed, per scene unit */
+    skin_medium_t layer[2];         /* skin, homogeneous mode: epidermis and dermis, per scene unit */
+    int voxel;                      /* skin, voxel mode: `volume` holds both layers (sdf decides) */
+    skin_medium_t volume;           /* voxel mode: the VOXEL medium over the whole interior */
     skin_rgb_t albedo;              /* diffuse reflectance */
     const float *normal_map;        /* optional tangent-space normal map, RGB in [0, 1] (not owned) */
     int normal_map_width, normal_map_height;

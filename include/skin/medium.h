@@ -33,16 +33,25 @@
  *                    segment majorant is the maximum over the layer, the minorant the
  *                    minimum, so null collisions happen and the optical depth along any
  *                    line has a closed form (length × sigma × density at the mid-point z).
- *   later: VOXEL     NanoVDB grids (PNanoVDB.h) with a hierarchical DDA yielding one segment
- *                    per node/tile with that node's majorant; UV: per-layer (and texture
- *                    region) majorants, coefficients from textures through ray casts.
- *                    Their state goes into the unions below (skin_medium_t.data and
- *                    skin_majorant_iter_t.state, whose reserved bytes size the room).
+ *   VOXEL            the skin's two layers from NanoVDB grids (skin/voxel.h): region 0 is
+ *                    the epidermis (sdf > -t), 1 the dermis; coefficients from the
+ *                    trilinearly sampled grids. The iterator is a DDA over the volume's
+ *                    coarse majorant grid, one segment per block crossed (region 0 or 1
+ *                    where the block is one layer, _UNKNOWN where it holds both), with
+ *                    exterior segments outside the blocks. The medium points at a volume
+ *                    built on the host (skin/voxel_volume.h), which must outlive it;
+ *                    sample_point uses a fresh read-accessor cache per call (callers that
+ *                    keep one across calls use skin_voxel_coefficients directly).
+ *   later: UV        per-layer (and texture region) majorants, coefficients from textures
+ *                    through ray casts. Its state goes into the unions below
+ *                    (skin_medium_t.data and skin_majorant_iter_t.state, whose reserved
+ *                    bytes size the room).
  *
  * Global-majorant mode (skin_medium_t.global_majorant = 1, set before commit): the
  * iterator yields one segment across the medium's whole extent with the medium-wide
  * maximum (and minimum) coefficients, vacuum segments outside it — for comparing local
- * against global majorants (SPEC §6).
+ * against global majorants (SPEC §6). VOXEL: one segment across the majorant domain with
+ * the maximum over its blocks, exterior segments outside it.
  *
  * Lifetime: fill a skin_medium_t with one of the skin_medium_init_* functions, optionally
  * set global_majorant, then skin_medium_commit() (validates, computes the medium-wide
@@ -54,6 +63,7 @@
 
 #include "skin/compat.h"
 #include "skin/vecmath.h"
+#include "skin/voxel.h"
 
 SKIN_EXTERN_C_BEGIN
 
@@ -63,14 +73,15 @@ SKIN_EXTERN_C_BEGIN
 #define SKIN_MEDIUM_REGION_VACUUM (-1)  /* outside every layer: zero coefficients */
 #define SKIN_MEDIUM_REGION_UNKNOWN (-2) /* not known here: look it up from the position */
 
-/* Bytes of iterator state reserved for the later voxel (HDDA + read accessor) and uv media. */
+/* Bytes of iterator state reserved for the voxel DDA and the later uv media. */
 #define SKIN_MAJORANT_ITER_RESERVED 256
 
 typedef enum skin_medium_type {
     SKIN_MEDIUM_HOMOGENEOUS = 0,
     SKIN_MEDIUM_LAYERED = 1,
-    SKIN_MEDIUM_PIECEWISE_TEST = 2
-    /* SKIN_MEDIUM_VOXEL and SKIN_MEDIUM_UV come next (see the paragraph above). */
+    SKIN_MEDIUM_PIECEWISE_TEST = 2,
+    SKIN_MEDIUM_VOXEL = 3
+    /* SKIN_MEDIUM_UV comes next (see the paragraph above). */
 } skin_medium_type_t;
 
 /* Coefficients at one point. */
@@ -103,6 +114,10 @@ typedef struct skin_medium_layered {
     int count;                                         /* 1..SKIN_MEDIUM_MAX_LAYERS */
 } skin_medium_layered_t;
 
+typedef struct skin_medium_voxel {
+    const skin_voxel_volume_t *volume; /* not owned; outlives the medium */
+} skin_medium_voxel_t;
+
 typedef struct skin_medium {
     skin_medium_type_t type;
     int global_majorant;        /* non-zero: one segment with the medium-wide extremes */
@@ -112,7 +127,8 @@ typedef struct skin_medium {
     union {
         skin_medium_homogeneous_t homogeneous;
         skin_medium_layered_t layered; /* LAYERED and PIECEWISE_TEST */
-        /* voxel: grid buffers and node-majorant tree; uv: meshes, textures (not yet) */
+        skin_medium_voxel_t voxel;     /* VOXEL */
+        /* uv: meshes, textures (not yet) */
     } data;
 } skin_medium_t;
 
@@ -140,7 +156,8 @@ typedef struct skin_majorant_iter {
     int done;                    /* non-zero once [t_min, t_max] is exhausted */
     union {
         skin_majorant_stack_state_t stack;                  /* LAYERED, PIECEWISE_TEST, global */
-        unsigned char reserved[SKIN_MAJORANT_ITER_RESERVED]; /* voxel HDDA, uv (not yet) */
+        skin_voxel_dda_t voxel;                             /* VOXEL: the block DDA */
+        unsigned char reserved[SKIN_MAJORANT_ITER_RESERVED]; /* uv (not yet) */
     } state;
 } skin_majorant_iter_t;
 
@@ -152,6 +169,9 @@ void skin_medium_init_homogeneous(skin_medium_t *m, skin_rgb_t sigma_a, skin_rgb
 /* A LAYERED stack (or PIECEWISE_TEST when `type` says so) of `count` layers, copied. */
 void skin_medium_init_layered(skin_medium_t *m, skin_medium_type_t type, const skin_medium_layer_t *layers,
                               int count);
+
+/* A VOXEL medium over a host-built volume (uncommitted; the volume is not copied). */
+void skin_medium_init_voxel(skin_medium_t *m, const skin_voxel_volume_t *volume);
 
 /*
  * Validate and compute the medium-wide extremes. Returns NULL when the medium is valid

@@ -12,13 +12,16 @@
 #ifndef SKIN_PROGRESS_H
 #define SKIN_PROGRESS_H
 
-#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 
 #include "skin/context.h"
 
 SKIN_EXTERN_C_BEGIN
+
+/* C++ adapters only pass the reporter through (its layout uses C11 atomics). */
+#ifndef __cplusplus
+#include <stdatomic.h>
 
 struct skin_progress {
     FILE *stream;                  /* where to print (stderr) */
@@ -31,6 +34,7 @@ struct skin_progress {
     double t_start;                /* skin_seconds() at begin */
     double interval;               /* seconds between prints */
 };
+#endif
 
 /* Set up a reporter on `stream`; tty detection from the stream's descriptor. */
 void skin_progress_init(skin_progress_t *p, FILE *stream, int enabled);

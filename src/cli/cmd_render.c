@@ -97,7 +97,7 @@ static void emit_summary(skin_cli_t *cli, const char *exr, const char *png, cons
 static int run_render(skin_cli_t *cli, int argc, char **argv)
 {
     skin_render_options_t opt = skin_render_options_default();
-    const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL;
+    const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL, *mode = NULL, *majorant = NULL;
     long long spp = 0, seed = -1, threads = 0, max_depth = 0;
     double time_limit = 0.0, exposure = 0.0;
     int seen_exposure = 0, no_png = 0;
@@ -115,6 +115,8 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         {"--exposure", SKIN_OPT_DOUBLE, &exposure, &seen_exposure},
         {"--max-depth", SKIN_OPT_INT, &max_depth, NULL},
         {"--allow-open", SKIN_OPT_FLAG, &opt.allow_open, NULL},
+        {"--mode", SKIN_OPT_STRING, &mode, NULL},
+        {"--majorant", SKIN_OPT_STRING, &majorant, NULL},
         {NULL, SKIN_OPT_FLAG, NULL, NULL},
     };
     const char *positional[1];
@@ -144,6 +146,19 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         else
             res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--estimator: '%s' is not spectral, per-channel or hero", estimator);
     }
+    skin_medium_mode_t mode_value = SKIN_MODE_HOMOGENEOUS;
+    if (res == SKIN_OK && mode) {
+        if (strcmp(mode, "homogeneous") == 0)
+            mode_value = SKIN_MODE_HOMOGENEOUS;
+        else if (strcmp(mode, "uv") == 0)
+            mode_value = SKIN_MODE_UV;
+        else if (strcmp(mode, "voxel") == 0)
+            mode_value = SKIN_MODE_VOXEL;
+        else
+            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--mode: '%s' is not homogeneous, uv or voxel", mode);
+    }
+    if (res == SKIN_OK && majorant && strcmp(majorant, "local") != 0 && strcmp(majorant, "global") != 0)
+        res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--majorant: '%s' is not local or global", majorant);
     if (res != SKIN_OK)
         return skin_cli_fail(cli, res);
     opt.spp = (int)spp;
@@ -157,6 +172,12 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         return skin_cli_fail(cli, res);
     for (int i = 0; i < scene.object_count; ++i)
         scene.objects[i].allow_open |= opt.allow_open;
+    if (majorant)
+        scene.integrator.global_majorant = strcmp(majorant, "global") == 0;
+    if (mode && (res = skin_scene_set_mode(&cli->ctx, &scene, mode_value)) != SKIN_OK) {
+        skin_scene_desc_destroy(&scene);
+        return skin_cli_fail(cli, res);
+    }
     skin_render_t *r = NULL;
     skin_film_t *film = NULL;
     skin_film_crop_t crop = {0, 0, scene.camera.width_px, scene.camera.height_px};
@@ -180,13 +201,13 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
             png = png_path;
         }
     }
-    const char *mode = mode_name(&scene);
+    const char *mode_text = mode_name(&scene);
     if (res == SKIN_OK) {
         skin_film_meta_t meta;
         skin_film_meta_init(&meta);
         skin_film_meta_set_seed(&meta, skin_render_seed(r));
         snprintf(meta.scene, sizeof meta.scene, "%s", positional[0]);
-        snprintf(meta.mode, sizeof meta.mode, "%s", mode);
+        snprintf(meta.mode, sizeof meta.mode, "%s", mode_text);
         snprintf(meta.estimator, sizeof meta.estimator, "%s", skin_render_estimator_name(r));
         meta.render_seconds = summary.seconds;
         meta.half = scene.film.half;
@@ -199,7 +220,7 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         if (summary.stats.leaks)
             skin_note(&cli->ctx, "%llu paths left a medium without a boundary (open or self-intersecting mesh?)",
                       (unsigned long long)summary.stats.leaks);
-        emit_summary(cli, out, png, r, &summary, mode);
+        emit_summary(cli, out, png, r, &summary, mode_text);
     }
     skin_film_destroy(&film);
     skin_render_destroy(&r);
@@ -237,6 +258,9 @@ const skin_command_t skin_cmd_render = {
     "  --exposure E           preview exposure in stops (default: the scene's film.exposure)\n"
     "  --max-depth N          cap the path length (default: none; Russian roulette ends paths)\n"
     "  --allow-open           accept skin meshes that are not closed\n"
+    "  --mode M               homogeneous, uv or voxel for every skin object (each needs its\n"
+    "                         keys: voxel reads `volume`, a .nvdb from 'skinvdb voxelize')\n"
+    "  --majorant M           local (default: per-block majorants in voxel mode) or global\n"
     "  --json                 summary on stdout: spp, seconds, samples/s, collisions, rays,\n"
     "                         peak_rss_mib, ...\n"
     "\n"

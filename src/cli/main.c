@@ -28,6 +28,8 @@ static const skin_command_t *const commands[] = {
     &skin_cmd_render,
     &skin_cmd_envmap,
     &skin_cmd_merge,
+    &skin_cmd_voxelize,
+    &skin_cmd_info,
 };
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))
 

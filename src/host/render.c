@@ -22,6 +22,7 @@
 #include "skin/light_set.h"
 #include "skin/progress.h"
 #include "skin/shapes.h"
+#include "skin/voxel_volume.h"
 
 struct skin_render {
     RTCDevice device;
@@ -34,6 +35,8 @@ struct skin_render {
     int object_count;
     skin_light_set_host_t *lights;
     skin_image_t *normal_maps;      /* [object_count], RGB; empty where an object has none */
+    skin_nvdb_grids_t **grids;      /* [object_count], voxel mode: the loaded .nvdb (else NULL) */
+    skin_voxel_volume_t **volumes;  /* [object_count], voxel mode: majorant blocks, constants */
     skin_kernel_data_t kd;
     int spp;
     uint64_t seed;
@@ -186,6 +189,31 @@ static skin_result_t load_normal_map(skin_context_t *ctx, skin_render_t *r, cons
     return SKIN_OK;
 }
 
+/* Voxel mode: the object's .nvdb grids (validated on load) as one VOXEL medium. The
+ * outer mesh stays the interface; inside, the sdf grid decides the layer. */
+static skin_result_t build_voxel_medium(skin_context_t *ctx, skin_render_t *r, const skin_scene_desc_t *scene, int i)
+{
+    const skin_object_desc_t *o = &scene->objects[i];
+    skin_result_t res = skin_nvdb_load(ctx, o->volume, &r->grids[i]);
+    if (res != SKIN_OK)
+        return res;
+    skin_voxel_params_t vp = skin_voxel_params_default();
+    vp.unit_mm = scene->unit_mm;
+    vp.thickness_mm = o->thickness_mm;
+    vp.oxygenation = o->oxygenation;
+    vp.g = o->g;
+    if ((res = skin_voxel_volume_create(ctx, o->volume, r->grids[i], &vp, &r->volumes[i])) != SKIN_OK)
+        return res;
+    skin_kernel_object_t *ko = &r->objects[i];
+    skin_medium_init_voxel(&ko->volume, r->volumes[i]);
+    ko->volume.global_majorant = scene->integrator.global_majorant;
+    const char *why = skin_medium_commit(&ko->volume);
+    if (why)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %s", o->volume, why);
+    ko->voxel = 1;
+    return SKIN_OK;
+}
+
 static skin_result_t build_objects(skin_context_t *ctx, skin_render_t *r, const skin_scene_desc_t *scene)
 {
     int n = scene->object_count;
@@ -193,7 +221,9 @@ static skin_result_t build_objects(skin_context_t *ctx, skin_render_t *r, const 
     r->meshes = calloc((size_t)(2 * n + 1), sizeof *r->meshes);
     r->geoms = calloc((size_t)(2 * n + 1), sizeof *r->geoms);
     r->normal_maps = calloc((size_t)(n ? n : 1), sizeof *r->normal_maps);
-    if (!r->objects || !r->meshes || !r->geoms || !r->normal_maps)
+    r->grids = calloc((size_t)(n ? n : 1), sizeof *r->grids);
+    r->volumes = calloc((size_t)(n ? n : 1), sizeof *r->volumes);
+    if (!r->objects || !r->meshes || !r->geoms || !r->normal_maps || !r->grids || !r->volumes)
         return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", scene->path);
     r->object_count = n;
     for (int i = 0; i < n; ++i) {
@@ -205,15 +235,21 @@ static skin_result_t build_objects(skin_context_t *ctx, skin_render_t *r, const 
             return res;
         switch (o->type) {
         case SKIN_OBJECT_SKIN: {
-            if (o->mode != SKIN_MODE_HOMOGENEOUS)
-                return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: objects[%d].mode: %s mode is not implemented yet",
-                                  scene->path, i, o->mode == SKIN_MODE_UV ? "uv" : "voxel");
+            if (o->mode == SKIN_MODE_UV)
+                return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: objects[%d].mode: uv mode is not implemented yet",
+                                  scene->path, i);
             ko->kind = SKIN_GEOM_SKIN_OUTER;
             ko->interface = skin_interface_make((skin_microfacet_distribution_t)o->distribution, (float)o->roughness,
                                                 (float)o->ior, 1.0f, SKIN_INTERFACE_RADIANCE);
             if ((res = build_skin_media(ctx, scene, i, ko)) != SKIN_OK ||
                 (res = load_normal_map(ctx, r, scene, i)) != SKIN_OK)
                 return res;
+            if (o->mode == SKIN_MODE_VOXEL) {
+                if ((res = build_voxel_medium(ctx, r, scene, i)) != SKIN_OK ||
+                    (res = attach(ctx, r, outer, SKIN_GEOM_SKIN_OUTER, i)) != SKIN_OK)
+                    return res;
+                break;
+            }
             skin_mesh_t *inner = &r->meshes[r->mesh_count++];
             uint32_t folded = 0;
             res = skin_mesh_offset(ctx, outer, (float)(o->thickness_mm / scene->unit_mm), inner, &folded);
@@ -305,6 +341,11 @@ static skin_result_t render_build(skin_context_t *ctx, skin_render_t *r, const s
                                   (float)c->width, c->width_px, c->height_px);
     const skin_integrator_desc_t *in = &scene->integrator;
     int estimator = opt->estimator >= 0 ? opt->estimator : (int)in->estimator;
+    for (int i = 0; i < r->object_count; ++i)
+        if (r->objects[i].voxel && estimator == SKIN_ESTIMATOR_HERO) {
+            skin_note(ctx, "%s: the hero estimator needs homogeneous layers: using spectral tracking", scene->path);
+            estimator = SKIN_ESTIMATOR_SPECTRAL;
+        }
     kd->settings.estimator = estimator;
     kd->settings.rr_depth = in->rr_depth;
     kd->settings.max_depth = opt->max_depth > 0 ? opt->max_depth : in->max_depth;
@@ -363,6 +404,12 @@ void skin_render_destroy(skin_render_t **handle)
     free(r->objects);
     for (int i = 0; r->normal_maps && i < r->object_count; ++i)
         skin_image_destroy(&r->normal_maps[i]);
+    for (int i = 0; r->volumes && i < r->object_count; ++i) {
+        skin_voxel_volume_destroy(&r->volumes[i]);
+        skin_nvdb_grids_destroy(&r->grids[i]);
+    }
+    free(r->volumes);
+    free(r->grids);
     free(r->normal_maps);
     skin_light_set_destroy(&r->lights);
     free(r);

@@ -399,7 +399,7 @@ static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rn
     surface_hit_t hit;
     int has_hit = cast(kd, path->origin, path->dir, INFINITY, stats, &hit);
     const skin_kernel_object_t *obj = &kd->objects[path->object];
-    const skin_medium_t *medium = &obj->layer[path->layer];
+    const skin_medium_t *medium = obj->voxel ? &obj->volume : &obj->layer[path->layer];
     skin_tracking_ray_t ray = {path->origin, path->dir, 0.0f, has_hit ? hit.t : INFINITY};
     skin_tracking_event_t ev;
     if (kd->settings.estimator == SKIN_ESTIMATOR_HERO) {

@@ -1,6 +1,7 @@
 /*
  * medium.c — coefficients and majorant iterators of the homogeneous, layered and
- * piecewise (test-only) media (see medium.h for the interface and units).
+ * piecewise (test-only) media (see medium.h for the interface and units); the voxel
+ * medium dispatches to voxel.c (its coefficients and its majorant-block DDA).
  *
  * Plane-parallel media are walked as a list of z planes, the faces of the layers from
  * top to bottom: plane[2i] = z_top of layer i, plane[2i+1] = its z_bottom. Region r is
@@ -19,6 +20,9 @@
 #include "skin/medium.h"
 
 #include <stddef.h>
+
+/* The voxel DDA lives in the iterator's reserved room. */
+_Static_assert(sizeof(skin_voxel_dda_t) <= SKIN_MAJORANT_ITER_RESERVED, "voxel DDA state too large");
 
 /* ---------------------------------------------------------------- small helpers */
 
@@ -101,6 +105,12 @@ void skin_medium_init_layered(skin_medium_t *m, skin_medium_type_t type, const s
     }
 }
 
+void skin_medium_init_voxel(skin_medium_t *m, const skin_voxel_volume_t *volume)
+{
+    skin_medium_clear(m, SKIN_MEDIUM_VOXEL);
+    m->data.voxel.volume = volume;
+}
+
 static const char *skin_medium_check_layer(const skin_medium_t *m, int i)
 {
     const skin_medium_layer_t *layer = &m->data.layered.layer[i];
@@ -157,6 +167,16 @@ const char *skin_medium_commit(skin_medium_t *m)
         }
         break;
     }
+    case SKIN_MEDIUM_VOXEL: {
+        const skin_voxel_volume_t *v = m->data.voxel.volume;
+        if (!v || !v->majorants.block || !v->grid[SKIN_VOXEL_SDF].data)
+            return "a voxel medium needs a built volume";
+        if (!(v->g > -1.0f && v->g < 1.0f))
+            return "anisotropy g must lie in (-1, 1)";
+        m->sigma_maj_global = skin_medium_rgb_max(v->majorants.domain.sigma_maj, v->majorants.exterior.sigma_maj);
+        m->sigma_min_global = skin_medium_rgb_min(v->majorants.domain.sigma_min, v->majorants.exterior.sigma_min);
+        break;
+    }
     default:
         return "unknown medium type";
     }
@@ -168,6 +188,11 @@ const char *skin_medium_commit(skin_medium_t *m)
 
 int skin_medium_region(const skin_medium_t *m, skin_vec3_t p)
 {
+    if (m->type == SKIN_MEDIUM_VOXEL) {
+        skin_voxel_lookup_t lookup;
+        skin_voxel_lookup_init(&lookup, m->data.voxel.volume);
+        return skin_voxel_region(m->data.voxel.volume, &lookup, p);
+    }
     if (!skin_medium_is_stack(m))
         return 0;
     for (int i = 0; i < m->data.layered.count; i++) {
@@ -205,6 +230,14 @@ void skin_medium_sample_point(const skin_medium_t *m, skin_vec3_t p, int region_
         out->sigma_s = skin_rgb_scale(layer->sigma_s, density);
         out->g = layer->g;
         out->region = region;
+        return;
+    }
+    case SKIN_MEDIUM_VOXEL: {
+        const skin_voxel_volume_t *v = m->data.voxel.volume;
+        skin_voxel_lookup_t lookup; /* per call: sample_point has no place for a cache */
+        skin_voxel_lookup_init(&lookup, v);
+        skin_voxel_coefficients(v, &lookup, p, region_hint, &out->sigma_a, &out->sigma_s, &out->region);
+        out->g = v->g;
         return;
     }
     }
@@ -312,6 +345,24 @@ void skin_medium_majorants_init(skin_majorant_iter_t *it, const skin_medium_t *m
     it->done = !(t_max > t_min);
     if (skin_medium_is_stack(m))
         skin_medium_stack_init(it, origin, dir, t_min);
+    else if (m->type == SKIN_MEDIUM_VOXEL)
+        skin_voxel_dda_init(&it->state.voxel, m->data.voxel.volume, origin, dir, t_min, t_max, m->global_majorant);
+}
+
+/* The voxel DDA's next block as a segment; region 0/1 for a one-layer block, else _UNKNOWN. */
+static int skin_medium_voxel_next(skin_majorant_iter_t *it, skin_majorant_segment_t *seg)
+{
+    const skin_voxel_block_t *bounds = NULL;
+    if (!skin_voxel_dda_next(&it->state.voxel, it->medium->data.voxel.volume, &seg->t0, &seg->t1, &bounds)) {
+        it->t = it->t_max;
+        it->done = 1;
+        return 0;
+    }
+    it->t = seg->t1;
+    seg->sigma_maj = bounds->sigma_maj;
+    seg->sigma_min = bounds->sigma_min;
+    seg->region = bounds->region >= 0 ? bounds->region : SKIN_MEDIUM_REGION_UNKNOWN;
+    return 1;
 }
 
 int skin_medium_majorants_next(skin_majorant_iter_t *it, skin_majorant_segment_t *seg)
@@ -331,6 +382,8 @@ int skin_medium_majorants_next(skin_majorant_iter_t *it, skin_majorant_segment_t
     case SKIN_MEDIUM_LAYERED:
     case SKIN_MEDIUM_PIECEWISE_TEST:
         return skin_medium_stack_next(it, seg);
+    case SKIN_MEDIUM_VOXEL:
+        return skin_medium_voxel_next(it, seg);
     }
     SKIN_ASSERT(0 && "unknown medium type");
     it->done = 1;

@@ -1,0 +1,55 @@
+/*
+ * voxel_volume.h — builds the kernel's voxel volume (skin/voxel.h) from validated NanoVDB
+ * grids (skin/nvdb_load.h): finds the grids by name, checks their value ranges, scales the
+ * biophysical constants to scene units and computes the coarse majorant grid (SPEC §5.3,
+ * §6).
+ *
+ * Grids by name: `sdf`, `melanin`, `blend`, `hemoglobin` are required; `thickness` (mm)
+ * and `oxygenation` are optional (else params.thickness_mm and params.oxygenation hold
+ * everywhere). Fractions must lie in [0, 1] (1e-4 slack for rounding), thickness above 0.
+ *
+ * Majorant grid: blocks of block_size³ sdf voxels over a box around the active voxels of
+ * every grid; for each block and field the exact range over the voxels a trilinear
+ * stencil from inside the block (padded by 1/16 voxel) can touch, read leaf by leaf from
+ * the tree, then σt bounds as voxel.h describes. Cost: one pass over those voxels.
+ *
+ * Units: coefficients per scene unit = mm⁻¹ × unit_mm (how many millimetres one scene unit
+ * is); the thickness field in mm becomes scene units through 1 / unit_mm.
+ *
+ * Ownership: the volume owns its majorant blocks and points into the grids' blobs, so the
+ * skin_nvdb_grids_t must outlive it (and any medium made from it). Read-only once created;
+ * skin_voxel_volume_destroy(&v) accepts NULL and nulls the handle. Errors name the file:
+ * "<file>: no 'sdf' grid", "<file>: grid 'melanin' holds values up to 1.5, outside [0, 1]".
+ */
+#ifndef SKIN_VOXEL_VOLUME_H
+#define SKIN_VOXEL_VOLUME_H
+
+#include "skin/bio.h"
+#include "skin/context.h"
+#include "skin/nvdb_load.h"
+#include "skin/voxel.h"
+
+SKIN_EXTERN_C_BEGIN
+
+typedef struct skin_voxel_params {
+    double unit_mm;                      /* millimetres per scene unit, > 0 */
+    double thickness_mm;                 /* epidermis thickness without a thickness grid, > 0 */
+    double oxygenation;                  /* γ without an oxygenation grid, [0, 1] */
+    double g;                            /* Henyey-Greenstein anisotropy, (-1, 1) */
+    int block_size;                      /* sdf voxels per majorant block edge, 1..64 */
+    const skin_bio_channels_t *channels; /* mm⁻¹ constants; NULL: skin_bio_channels_init(g) */
+} skin_voxel_params_t;
+
+/* unit_mm 1, thickness 0.1 mm, oxygenation 0.75, g 0, blocks of 8³, the paper's constants. */
+skin_voxel_params_t skin_voxel_params_default(void);
+
+/* Build a volume from `grids` (read from the file `name`, which messages cite). */
+skin_result_t skin_voxel_volume_create(skin_context_t *ctx, const char *name, const skin_nvdb_grids_t *grids,
+                                       const skin_voxel_params_t *params, skin_voxel_volume_t **out);
+
+/* Free a volume (NULL is fine); *volume becomes NULL. */
+void skin_voxel_volume_destroy(skin_voxel_volume_t **volume);
+
+SKIN_EXTERN_C_END
+
+#endif
