@@ -23,16 +23,8 @@ echo "== render: the bundled head, homogeneous skin, studio environment"
 $BIN render scenes/head_homogeneous.json -o out/head_homogeneous.exr --spp "${SKIN_DEMO_SPP:-64}"
 
 echo "== voxelize: the head's epidermis shell and dermis band into sparse grids"
-# Until the LUT stage lands, the coefficient texture is a stand-in derived from the albedo
-# (melanin from darkness, hemoglobin from redness), made with oiiotool.
-albedo=scenes/head/albedo.jpg
-oiiotool "$albedo" --colorconvert sRGB linear -d float --chsum:weight=0.2126,0.7152,0.0722 \
-  --mulc -0.25 --addc 0.12 --clamp:min=0.005:max=0.35 -o out/head_melanin.exr
-oiiotool "$albedo" --colorconvert sRGB linear -d float --chsum:weight=1,-1,0 \
-  --mulc 0.12 --addc 0.005 --clamp:min=0.001:max=0.1 -o out/head_hemoglobin.exr
-oiiotool out/head_melanin.exr --pattern constant:color=0.5 1024x1024 1 out/head_hemoglobin.exr \
-  --chappend --chappend --chnames melanin,blend,hemoglobin -d float -o out/head_coef.exr
-rm -f out/head_melanin.exr out/head_hemoglobin.exr
+# Until the LUT stage lands, the coefficient texture is a stand-in derived from the albedo.
+bash tools/standin_coefficients.sh scenes/head/albedo.jpg out/head_coef.exr
 $BIN voxelize --mesh scenes/head/head.obj --coefficients out/head_coef.exr --unit-mm 48 -o out/head.vdb
 $BIN info out/head.nvdb
 
