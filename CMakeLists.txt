@@ -151,6 +151,7 @@ add_library(skin_render STATIC
   src/host/light_set.c
   # --- render: lights (end)
   src/host/shapes.c
+  src/host/metrics.c
   src/host/render.c
   src/kernel/integrator.c
 )
@@ -199,6 +200,7 @@ add_executable(skinvdb
   src/cli/cmd_slab.c
   src/cli/cmd_render.c
   src/cli/cmd_envmap.c
+  src/cli/cmd_compare.c
   # --- cli: merge (begin)
   src/cli/cmd_merge.c
   # --- cli: merge (end)

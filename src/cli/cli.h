@@ -65,6 +65,7 @@ extern const skin_command_t skin_cmd_slab;
 extern const skin_command_t skin_cmd_merge;
 extern const skin_command_t skin_cmd_render;
 extern const skin_command_t skin_cmd_envmap;
+extern const skin_command_t skin_cmd_compare;
 extern const skin_command_t skin_cmd_voxelize;
 extern const skin_command_t skin_cmd_info;
 

@@ -27,6 +27,7 @@ static const skin_command_t *const commands[] = {
     &skin_cmd_slab,
     &skin_cmd_render,
     &skin_cmd_envmap,
+    &skin_cmd_compare,
     &skin_cmd_merge,
     &skin_cmd_voxelize,
     &skin_cmd_info,

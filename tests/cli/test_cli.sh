@@ -132,5 +132,18 @@ else
 fi
 ls -a "$TMP" | grep -q 'skinvdb-tmp' && bad "interrupted render left a temporary" || ok
 
+# ------------------------------------------------------------ compare
+"$BIN" render "$TMP/good.json" -o "$TMP/c1.exr" --no-png --spp 2 --seed 1 >/dev/null 2>&1
+"$BIN" render "$TMP/good.json" -o "$TMP/c2.exr" --no-png --spp 2 --seed 2 >/dev/null 2>&1
+expect_ok compare "$TMP/c1.exr" "$TMP/c2.exr" --json --heatmap "$TMP/heat.png"
+[ -s "$TMP/heat.png" ] && ok || bad "compare --heatmap wrote no PNG"
+expect_ok compare "$TMP/c1.exr" "$TMP/c1.exr" --json
+grep -q '"ssim": 1.0' "$TMP/out" && ok || bad "compare of identical images: SSIM not 1"
+scene big "{\"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"resolution\": [9, 8]}, $GOOD_LIGHT, \"integrator\": {\"spp\": 1}}"
+"$BIN" render "$TMP/big.json" -o "$TMP/c3.exr" --no-png >/dev/null 2>&1
+expect_error 2 --creates "$TMP/h2.png" -- compare "$TMP/c1.exr" "$TMP/c3.exr" --heatmap "$TMP/h2.png"
+expect_error 2 -- compare "$TMP/c1.exr" "$TMP/missing.exr"
+expect_error 2 -- compare "$TMP/c1.exr"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
