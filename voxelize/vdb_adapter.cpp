@@ -220,13 +220,17 @@ skin_result_t build_repaired(skin_context_t *ctx, const char *name, const skin_v
                                                                  openvdb::tools::DISABLE_RENORMALIZATION, nullptr);
     if (skin_context_interrupted(ctx))
         return skin_error(ctx, SKIN_ERR_INTERRUPTED, "%s: interrupted", name);
-    /* Shift by r: the envelope lies r outside the surface it stands in for. */
-    const float shift = float(r * vs);
+    /* Shift by r: the envelope lies r outside the surface it stands in for. Then the band
+     * and backgrounds of an unrepaired run: voxels beyond the exterior width go inactive. */
+    const float shift = float(r * vs), outside = float(p->exterior_voxels * vs);
     for (auto leaf = sdf->tree().beginLeaf(); leaf; ++leaf)
-        for (auto v = leaf->beginValueOn(); v; ++v)
-            v.setValue(*v + shift);
-    openvdb::tools::changeAsymmetricLevelSetBackground(sdf->tree(), float((exterior + r) * vs),
-                                                       -float(p->interior_voxels * vs));
+        for (auto v = leaf->beginValueOn(); v; ++v) {
+            const float d = *v + shift;
+            v.setValue(d > outside ? outside : d);
+            if (d > outside)
+                v.setValueOff();
+        }
+    openvdb::tools::changeAsymmetricLevelSetBackground(sdf->tree(), outside, -float(p->interior_voxels * vs));
     band->sdf = sdf;
     index_band(band);
 

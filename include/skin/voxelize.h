@@ -60,7 +60,9 @@ SKIN_EXTERN_C_BEGIN
 #define SKIN_VOXELIZE_DERMIS_INTERIOR 2.0 /* beyond the dermis band depth D */
 /* Repair: radius of the level-set round trip, in shell voxels (closes holes up to ~2r). */
 #define SKIN_VOXELIZE_REPAIR_VOXELS 2.0
-/* Peak bytes per band voxel, for the memory estimate (measured, with margin; voxelize.c). */
+/* Peak bytes per band voxel, for the memory estimate: the bundled head at its default 0.57 mm
+ * peaks at 574 MB for 7.3 M band voxels (78 bytes each: grids, closest-triangle index,
+ * per-voxel arrays, one NanoVDB copy at a time); 120 leaves margin for curvature and repair. */
 #define SKIN_VOXELIZE_BYTES_PER_VOXEL 120.0
 /* Accepted epidermis thickness, mm (SPEC §3: typical 0.027-0.25). */
 #define SKIN_VOXELIZE_THICKNESS_MIN_MM 0.001

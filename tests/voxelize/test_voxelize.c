@@ -22,8 +22,10 @@
  * both 3×. Texture values: the closest point on a facet differs from the radial
  * projection by at most (depth × δ/2 + sag) along the surface, the barycentric UVs from
  * the spherical ones by O(δ²), and |∇f| ≤ 0.3·√2 / R; the bilinear texel error
- * h²|f''|/8 is 1e-5 at 256 × 128. That bounds the error by ~2.5e-3 in the shell and
- * ~4e-3 at the dermis depth; the checks use 5e-3 and 8e-3.
+ * h²|f''|/8 is 1e-5 at 256 × 128. That bounds the error by ~3e-3 in the shell and
+ * ~4e-3 at the dermis depth (measured: 3.1e-3 and 2.8e-3 at most, 1e-4 on average);
+ * the checks use 5e-3 and 8e-3. A flipped v would cost 0.6 in blend, a mirrored u 0.3
+ * in melanin.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
@@ -694,6 +696,7 @@ static void test_repair_closes_hole(void)
         /* The round trip goes through a marching-cubes envelope: a fraction of a voxel. */
         SKIN_CHECK(worst < 0.5 * voxel);
         SKIN_CHECK(skin_nvdb_sample(sdf, 0.0, 0.0, 0.0) < -THICKNESS_MM / UNIT_MM);
+        SKIN_CHECK_NEAR(skin_nvdb_sample(sdf, 3.0, 0.5, -2.0), 3.0 * voxel, 1e-6); /* as without repair */
         /* At the hole (the left-out facets lie at the equator, longitude 90°, i.e. +x). */
         const double hole[3] = {0.99940, -0.02454, 0.02454}; /* the centre of the missing quad, |hole| = 1 */
         double at_hole = skin_nvdb_sample(sdf, hole[0], hole[1], hole[2]);
