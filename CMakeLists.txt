@@ -80,6 +80,7 @@ add_library(skin_kernel STATIC
   # --- kernel: phase + interface (begin)
   src/kernel/phase.c
   src/kernel/microfacet.c
+  src/kernel/microfacet_albedo.c
   # --- kernel: phase + interface (end)
   # --- kernel: medium + tracking (begin)
   src/kernel/medium.c
@@ -89,7 +90,7 @@ add_library(skin_kernel STATIC
   src/kernel/light.c
   # --- kernel: lights (end)
 )
-target_include_directories(skin_kernel PUBLIC include)
+target_include_directories(skin_kernel PUBLIC include PRIVATE src)
 target_link_libraries(skin_kernel PUBLIC m)
 
 # skin_io: images (OpenImageIO adapter for reading and PNG, OpenEXRCore for EXR writes).
