@@ -109,6 +109,7 @@ target_link_libraries(skin_io PUBLIC skin_host PRIVATE OpenImageIO::OpenImageIO 
 # skin_mesh: skin meshes (OpenMesh adapter for OBJ/PLY/OFF), welding, checks, inner offset.
 add_library(skin_mesh STATIC
   src/host/mesh.c
+  src/host/mesh_normals.c
   src/host/mesh_scan.c
   src/adapters/openmesh_load.cpp
 )
