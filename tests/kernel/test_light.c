@@ -28,6 +28,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "stats.h"
 #include "skin/envmap.h"
 #include "skin/light.h"
 #include "skin/light_set.h"
@@ -281,34 +282,7 @@ static void test_distribution_normalised(void)
 #define GRID_Z 16
 #define GRID_PHI 32
 
-/* Pearson's statistic over cells with expectation >= 5 (the rest pooled), as a
- * Wilson-Hilferty normal score; *impossible counts samples in cells of zero probability. */
-static double chi2_score(const double *observed, const double *expected, int cells, int *dof, int *impossible)
-{
-    double chi2 = 0.0, pool_obs = 0.0, pool_exp = 0.0;
-    int k = 0;
-    *impossible = 0;
-    for (int c = 0; c < cells; c++) {
-        if (expected[c] <= 0.0) {
-            *impossible += observed[c] > 0.0;
-            continue;
-        }
-        if (expected[c] < 5.0) {
-            pool_obs += observed[c];
-            pool_exp += expected[c];
-            continue;
-        }
-        chi2 += (observed[c] - expected[c]) * (observed[c] - expected[c]) / expected[c];
-        k++;
-    }
-    if (pool_exp >= 5.0) {
-        chi2 += (pool_obs - pool_exp) * (pool_obs - pool_exp) / pool_exp;
-        k++;
-    }
-    *dof = k - 1;
-    double v = 2.0 / (9.0 * *dof);
-    return (cbrt(chi2 / *dof) - (1.0 - v)) / sqrt(v);
-}
+
 
 /* ∫ pdf_uv over the rectangle [u0, u1] × [v0, v1], exactly (pdf_uv is constant per texel). */
 static double integrate_rect(const skin_light_envmap_t *m, double u0, double u1, double v0, double v1)
