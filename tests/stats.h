@@ -1,11 +1,14 @@
 /*
  * stats.h — statistics the Monte Carlo tests share: Pearson's chi-square as a normal score
- * and Gauss-Legendre nodes for integrating a pdf over a histogram cell.
+ * Gauss-Legendre nodes for integrating a pdf over a histogram cell, and a per-channel
+ * accumulator of samples (mean and standard error).
  */
 #ifndef SKIN_TEST_STATS_H
 #define SKIN_TEST_STATS_H
 
 #include <math.h>
+
+#include "skin/vecmath.h"
 
 /* 5-point Gauss-Legendre nodes and weights on [-1, 1]. */
 static const double gl_x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
@@ -40,6 +43,30 @@ static inline double chi2_score(const double *observed, const double *expected, 
     *dof = k - 1;
     double v = 2.0 / (9.0 * *dof);
     return (cbrt(chi2 / *dof) - (1.0 - v)) / sqrt(v);
+}
+
+/* Per-channel sum and sum of squares of Monte Carlo samples. */
+typedef struct accumulator {
+    double sum[SKIN_CHANNELS], sum2[SKIN_CHANNELS];
+    long n;
+} accumulator_t;
+
+static inline void acc_add(accumulator_t *a, skin_rgb_t x)
+{
+    for (int c = 0; c < SKIN_CHANNELS; c++) {
+        a->sum[c] += x.v[c];
+        a->sum2[c] += (double)x.v[c] * x.v[c];
+    }
+    a->n++;
+}
+
+static inline double acc_mean(const accumulator_t *a, int c) { return a->sum[c] / (double)a->n; }
+
+/* Standard error of the mean. */
+static inline double acc_se(const accumulator_t *a, int c)
+{
+    double mean = acc_mean(a, c), var = a->sum2[c] / (double)a->n - mean * mean;
+    return sqrt((var > 0.0 ? var : 0.0) / (double)(a->n - 1));
 }
 
 #endif

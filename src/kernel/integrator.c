@@ -181,12 +181,15 @@ SKIN_DEVICE float power_heuristic(float a, float b)
     return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
-static void add_light(const path_state_t *path, skin_rgb_t contribution, skin_film_sample_t *out)
+/* `reflects_off_skin`: this light reaches the path by reflecting off skin it has not entered
+ * (next-event estimation at the first skin vertex), so it is specular like path->specular_path. */
+static void add_light(const path_state_t *path, int reflects_off_skin, skin_rgb_t contribution,
+                      skin_film_sample_t *out)
 {
     out->beauty = skin_rgb_add(out->beauty, contribution);
     if (path->entered_skin)
         out->subsurface = skin_rgb_add(out->subsurface, contribution);
-    else if (path->specular_path)
+    else if (path->specular_path || reflects_off_skin)
         out->specular = skin_rgb_add(out->specular, contribution);
 }
 
@@ -234,12 +237,10 @@ static void interface_nee(const skin_kernel_data_t *kd, const path_state_t *path
         return;
     float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
     float scale = f * wi.z * weight / ls.pdf;
-    /* Light reaching the camera by reflection off the skin it has not entered yet is the
-     * specular AOV's, whether the light or the BSDF sampled it. */
-    path_state_t as_seen = *path;
-    if (!as_seen.entered_skin && wo.z > 0.0f && kd->geoms[hit->geom].kind == SKIN_GEOM_SKIN_OUTER)
-        as_seen.specular_path = 1;
-    add_light(&as_seen, skin_rgb_mul(path->throughput, skin_rgb_scale(ls.Li, scale)), out);
+    /* Light reflected off skin the path has not entered yet is the specular AOV's, whether
+     * the light or the BSDF sampled it. */
+    int reflects_off_skin = wo.z > 0.0f && kd->geoms[hit->geom].kind == SKIN_GEOM_SKIN_OUTER;
+    add_light(path, reflects_off_skin, skin_rgb_mul(path->throughput, skin_rgb_scale(ls.Li, scale)), out);
 }
 
 /* A dielectric interface (the skin's surface or a glass object). 0 ends the path. */
@@ -309,7 +310,7 @@ static int shade_diffuse(const skin_kernel_data_t *kd, path_state_t *path, const
             float bsdf_pdf = cos_i * SKIN_INV_PI;
             float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
             skin_rgb_t f = skin_rgb_scale(obj->albedo, SKIN_INV_PI * cos_i * weight / ls.pdf);
-            add_light(path, skin_rgb_mul(path->throughput, skin_rgb_mul(f, ls.Li)), out);
+            add_light(path, 0, skin_rgb_mul(path->throughput, skin_rgb_mul(f, ls.Li)), out);
         }
     }
     /* Cosine-weighted hemisphere: weight = albedo. */
@@ -469,7 +470,7 @@ void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, sk
             float light_pdf = 0.0f;
             skin_rgb_t L = skin_light_eval_infinite(kd->lights, path.dir, &light_pdf);
             float weight = path.mis_pdf > 0.0f ? power_heuristic(path.mis_pdf, light_pdf) : 1.0f;
-            add_light(&path, skin_rgb_mul(path.throughput, skin_rgb_scale(L, weight)), out);
+            add_light(&path, 0, skin_rgb_mul(path.throughput, skin_rgb_scale(L, weight)), out);
             return;
         }
         if (!path.first_hit_done) {

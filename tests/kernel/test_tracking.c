@@ -18,35 +18,13 @@
 #include <time.h>
 
 #include "harness.h"
+#include "stats.h"
 #include "skin/medium.h"
 #include "skin/tracking.h"
 
 #define SEED 20240917u
 
 /* ---------------------------------------------------------------- helpers */
-
-typedef struct accumulator {
-    double sum[SKIN_CHANNELS], sum2[SKIN_CHANNELS];
-    long n;
-} accumulator_t;
-
-static void acc_add(accumulator_t *a, skin_rgb_t x)
-{
-    for (int c = 0; c < SKIN_CHANNELS; c++) {
-        a->sum[c] += x.v[c];
-        a->sum2[c] += (double)x.v[c] * x.v[c];
-    }
-    a->n++;
-}
-
-static double acc_mean(const accumulator_t *a, int c) { return a->sum[c] / (double)a->n; }
-
-static double acc_se(const accumulator_t *a, int c)
-{
-    double mean = acc_mean(a, c);
-    double var = a->sum2[c] / (double)a->n - mean * mean;
-    return sqrt((var > 0.0 ? var : 0.0) / (double)(a->n - 1));
-}
 
 /* mean == expected within 4 se (+2e-5), and se <= rel_se_max × expected (the check has power). */
 static void check_estimate(const char *what, const accumulator_t *a, const double expected[SKIN_CHANNELS],

@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "stats.h"
 #include "skin/bio.h"
 #include "skin/medium.h"
 #include "skin/nvdb_load.h"
@@ -894,28 +895,6 @@ static void test_dda_segments_tile_rays(void)
 }
 
 /* ---------------------------------------------------------------- tracking through the volume */
-
-typedef struct accumulator {
-    double sum[SKIN_CHANNELS], sum2[SKIN_CHANNELS];
-    long n;
-} accumulator_t;
-
-static void acc_add(accumulator_t *a, skin_rgb_t x)
-{
-    for (int c = 0; c < SKIN_CHANNELS; c++) {
-        a->sum[c] += x.v[c];
-        a->sum2[c] += (double)x.v[c] * x.v[c];
-    }
-    a->n++;
-}
-
-static double acc_mean(const accumulator_t *a, int c) { return a->sum[c] / (double)a->n; }
-
-static double acc_se(const accumulator_t *a, int c)
-{
-    double mean = acc_mean(a, c), var = a->sum2[c] / (double)a->n - mean * mean;
-    return sqrt((var > 0.0 ? var : 0.0) / (double)(a->n - 1));
-}
 
 /* ∫ sigma_t along the ray by the midpoint rule on n steps (double sums, fresh lookups). */
 static void quadrature_tau(const skin_medium_t *m, const skin_tracking_ray_t *ray, int n, double tau[SKIN_CHANNELS])

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "harness.h"
+#include "skin/bio.h"
 #include "skin/render.h"
 #include "skin/slab.h"
 
@@ -129,12 +130,14 @@ static void test_box_matches_slab(void)
         " \"integrator\": {\"spp\": 256, \"seed\": 3}}";
     skin_context_t ctx = {0};
     skin_slab_params_t p = skin_slab_params_default();
-    const double mua_e[3] = {0.336351, 0.841254, 2.05855}, mus_e[3] = {4.64838, 6.20137, 8.05839};
-    const double mua_d[3] = {0.0348911, 0.718342, 3.30917}, mus_d[3] = {2.93292, 4.04214, 5.41014};
-    memcpy(p.mu_a_epidermis, mua_e, sizeof mua_e);
-    memcpy(p.mu_s_epidermis, mus_e, sizeof mus_e);
-    memcpy(p.mu_a_dermis, mua_d, sizeof mua_d);
-    memcpy(p.mu_s_dermis, mus_d, sizeof mus_d);
+    /* The box's biology through the same model the renderer uses. */
+    skin_bio_params_t bio = {0.02, 0.5, 0.025, SKIN_BIO_DEFAULT_OXYGENATION, 0.0};
+    skin_bio_optics_t optics;
+    SKIN_CHECK(skin_bio_compute(&ctx, &bio, &optics) == SKIN_OK);
+    memcpy(p.mu_a_epidermis, optics.mu_a_epidermis, sizeof optics.mu_a_epidermis);
+    memcpy(p.mu_s_epidermis, optics.mu_s_epidermis, sizeof optics.mu_s_epidermis);
+    memcpy(p.mu_a_dermis, optics.mu_a_dermis, sizeof optics.mu_a_dermis);
+    memcpy(p.mu_s_dermis, optics.mu_s_dermis, sizeof optics.mu_s_dermis);
     p.paths = 100000;
     p.threads = 2;
     skin_slab_result_t slab;
