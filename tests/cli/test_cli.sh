@@ -145,5 +145,15 @@ expect_error 2 --creates "$TMP/h2.png" -- compare "$TMP/c1.exr" "$TMP/c3.exr" --
 expect_error 2 -- compare "$TMP/c1.exr" "$TMP/missing.exr"
 expect_error 2 -- compare "$TMP/c1.exr"
 
+# ------------------------------------------------------------ envmap, normal map
+expect_error 2 --creates "$TMP/sky.exr" -- envmap -o "$TMP/sky.exr" --width 7
+expect_error 2 -- envmap
+expect_ok envmap -o "$TMP/sky.exr" --width 32
+head -c 4096 /dev/urandom > "$TMP/garbage.png"
+scene bad_normal_map "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 8}, \"normal_map\": \"garbage.png\"}]}"
+expect_error 2 --creates "$TMP/bn.exr" -- render "$TMP/bad_normal_map.json" -o "$TMP/bn.exr"
+expect_error 2 --creates "$TMP/bm.exr" -- render "$TMP/good.json" -o "$TMP/bm.exr" --majorant sideways
+expect_error 2 --creates "$TMP/bv.exr" -- render "$TMP/good.json" -o "$TMP/bv.exr" --mode voxel
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
