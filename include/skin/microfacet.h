@@ -35,8 +35,11 @@
  * the LUT's slab walks, which carry flux from the light, use IMPORTANCE, where the lobe
  * weights of a smooth interface sum to exactly R + T = 1.
  *
- * Sampling: GGX samples visible normals (Heitz 2018, "Sampling the GGX distribution of
- * visible normals"); Beckmann samples D(m) (m.n) (Walter et al. 2007, Eqs. 28-29). Then
+ * Sampling: both distributions sample the normals visible from wo (GGX: Heitz 2018,
+ * "Sampling the GGX distribution of visible normals"; Beckmann: the slope-space inversion
+ * of Heitz & d'Eon 2014), so the weight G / G1(wo) is at most 1 at every angle — sampling
+ * D(m) (m.n) instead gives weights growing like 1 / |wo.z|, the fireflies of light leaving
+ * skin at grazing angles from inside. Then
  * reflection or refraction about the sampled normal m is chosen with probability F(wo.m)
  * and 1 - F(wo.m) (exact Fresnel), so the weight is free of F; samples whose normal
  * faces away from wo, or whose outgoing direction lands on the wrong side, are
@@ -217,13 +220,13 @@ SKIN_DEVICE float skin_microfacet_g(skin_microfacet_distribution_t distribution,
 
 /* ---------------------------------------------------------------- microfacet normals */
 
-/* Sample a microfacet normal m (m.z > 0) for wo (either side) from two uniforms in
- * [0, 1): GGX, the normals visible from wo (Heitz 2018); Beckmann, D(m) m.z. */
+/* Sample a microfacet normal m (m.z > 0) visible from wo (either side) from two uniforms
+ * in [0, 1). */
 skin_vec3_t skin_microfacet_sample_normal(skin_microfacet_distribution_t distribution, float alpha, skin_vec3_t wo,
                                           float u1, float u2);
 
-/* pdf of skin_microfacet_sample_normal per steradian of m: GGX, G1(wo) |wo.m| D(m) / |wo.z|
- * (the caller checks that m faces wo); Beckmann, D(m) m.z. */
+/* pdf of skin_microfacet_sample_normal per steradian of m: G1(wo) |wo.m| D(m) / |wo.z|
+ * (the caller checks that m faces wo). */
 float skin_microfacet_pdf_normal(skin_microfacet_distribution_t distribution, float alpha, skin_vec3_t wo,
                                  skin_vec3_t m);
 

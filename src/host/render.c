@@ -377,11 +377,6 @@ static skin_result_t render_build(skin_context_t *ctx, skin_render_t *r, const s
                                   (float)c->width, c->width_px, c->height_px);
     const skin_integrator_desc_t *in = &scene->integrator;
     int estimator = opt->estimator >= 0 ? opt->estimator : (int)in->estimator;
-    for (int i = 0; i < r->object_count; ++i)
-        if ((r->objects[i].voxel || r->objects[i].layer[0].type == SKIN_MEDIUM_UV) && estimator == SKIN_ESTIMATOR_HERO) {
-            skin_note(ctx, "%s: the hero estimator needs homogeneous layers: using spectral tracking", scene->path);
-            estimator = SKIN_ESTIMATOR_SPECTRAL;
-        }
     kd->settings.estimator = estimator;
     kd->settings.rr_depth = in->rr_depth;
     kd->settings.max_depth = opt->max_depth > 0 ? opt->max_depth : in->max_depth;

@@ -338,18 +338,43 @@ static int shade_surface(const skin_kernel_data_t *kd, path_state_t *path, const
 /* ---------------------------------------------------------------- media */
 
 /*
- * The hero estimator's free flight (spectral MIS, the balance heuristic over channels;
- * Wilkie et al. 2014, and as random-walk subsurface renderers do): the flight is sampled
- * with the hero channel's delta tracking, and every channel k is weighted by its own path
- * density p_k, kept as the ratio p_k / mean_j p_j. Per flight of length d ending in a
- * collision, f_c = sigma_s,c e^(-sigma_t,c d) and p_k = sigma_t,k e^(-sigma_t,k d); at a
- * boundary f = p = e^(-sigma_t d). The throughput is f_c / mean_k p_k relative to the
- * path so far, so renormalising the ratios to mean 1 after every flight keeps the
- * throughput equal to the MIS-weighted estimate at all times (no division later).
- * Homogeneous layers only: the layer's coefficients are those at the flight's origin.
+ * The hero estimator's free flights (spectral MIS, the balance heuristic over channels;
+ * Wilkie et al. 2014 for homogeneous media, Miller et al. 2019's null-scattering path
+ * integral for heterogeneous ones). The path is sampled with the hero channel's
+ * probabilities, and every channel k is weighted by its own path density p_k, kept as the
+ * ratio p_k / mean_j p_j. The throughput is f_c / mean_k p_k relative to the path so far,
+ * so renormalising the ratios to mean 1 after every factor keeps the throughput equal to
+ * the MIS-weighted estimate at all times (no division later). Absorption is folded into
+ * the weight (a real collision always scatters).
  */
-static void hero_flight(const skin_medium_t *medium, const skin_tracking_ray_t *ray, path_state_t *path,
-                        skin_rng_t *rng, skin_render_stats_t *stats, skin_tracking_event_t *ev)
+
+/* Multiply f_c into the throughput and p_k into the ratios, then renormalise; 0: the path
+ * carries nothing (every channel's density vanished). */
+static int hero_reweight(path_state_t *path, const float f[3], const float p[3])
+{
+    float q[3], mean = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        q[k] = path->pdf_ratio.v[k] * p[k];
+        mean += q[k];
+    }
+    mean *= 1.0f / 3.0f;
+    if (!(mean > 0.0f))
+        return 0;
+    for (int k = 0; k < 3; ++k) {
+        path->pdf_ratio.v[k] = q[k] / mean;
+        path->throughput.v[k] *= f[k] / mean;
+    }
+    return 1;
+}
+
+/*
+ * Homogeneous layer: the flight is sampled with the hero channel's own delta tracking
+ * (exact, no null collisions). Per flight of length d ending in a collision,
+ * f_c = sigma_s,c e^(-sigma_t,c d) and p_k = sigma_t,k e^(-sigma_t,k d); at a boundary
+ * f = p = e^(-sigma_t d). The layer's coefficients are those at the flight's origin.
+ */
+static void hero_flight_homogeneous(const skin_medium_t *medium, const skin_tracking_ray_t *ray, path_state_t *path,
+                                    skin_rng_t *rng, skin_render_stats_t *stats, skin_tracking_event_t *ev)
 {
     skin_tracking_delta(medium, ray, path->channel, rng, &stats->tracking, ev);
     skin_medium_coefficients_t coef;
@@ -361,26 +386,81 @@ static void hero_flight(const skin_medium_t *medium, const skin_tracking_ray_t *
     }
     float d = ev->type == SKIN_TRACKING_COLLISION ? ev->t : ray->t_max;
     int collided = ev->type == SKIN_TRACKING_COLLISION;
-    float p[3], mean = 0.0f;
+    float f[3], p[3];
     for (int k = 0; k < 3; ++k) {
         float sigma_t = coef.sigma_a.v[k] + coef.sigma_s.v[k];
         float transmittance = expf(-sigma_t * d);
-        float f = collided ? coef.sigma_s.v[k] * transmittance : transmittance;
-        p[k] = path->pdf_ratio.v[k] * (collided ? sigma_t * transmittance : transmittance);
-        path->throughput.v[k] *= f;
-        mean += p[k];
+        f[k] = collided ? coef.sigma_s.v[k] * transmittance : transmittance;
+        p[k] = collided ? sigma_t * transmittance : transmittance;
     }
-    mean *= 1.0f / 3.0f;
-    if (!(mean > 0.0f)) {
+    if (!hero_reweight(path, f, p))
         ev->type = SKIN_TRACKING_ABSORB;
-        return;
-    }
-    for (int k = 0; k < 3; ++k) {
-        path->pdf_ratio.v[k] = p[k] / mean;
-        path->throughput.v[k] /= mean;
-    }
-    if (collided)
+    else if (collided)
         ev->type = SKIN_TRACKING_SCATTER;
+}
+
+/*
+ * Heterogeneous medium (voxel, uv): delta tracking against the majorant shared by all
+ * channels, mu = max_c sigma_maj,c per segment. At a tentative collision the hero channel
+ * h decides: real with probability sigma_t,h / mu, null otherwise. In the null-scattering
+ * path integral the majorant transmittance mu e^(-mu s) is the same factor in f and in
+ * every p_k (one majorant for all channels), so it cancels; what remains per tentative
+ * collision is
+ *   real:  f_c = sigma_s,c,        p_k = sigma_t,k
+ *   null:  f_c = mu - sigma_t,c,   p_k = mu - sigma_t,k
+ * and nothing at the boundary. Spectral tracking's weights, by contrast, are ratios to a
+ * mean over the channels' current throughputs and drift apart over the hundreds of real
+ * collisions of a path in skin (the coloured speckle of low-spp skin renders); here every
+ * factor is bounded by the channels' spread at one point.
+ */
+static void hero_flight_null(const skin_medium_t *medium, const skin_tracking_ray_t *ray, path_state_t *path,
+                             skin_rng_t *rng, skin_render_stats_t *stats, skin_tracking_event_t *ev)
+{
+    skin_tracking_walker_t w;
+    skin_tracking_point_t pt;
+    int h = path->channel;
+    skin_tracking_walker_init(&w, medium, ray, SKIN_TRACKING_RATE_MAX, 0);
+    while (skin_tracking_walker_next(&w, rng, &stats->tracking, &pt)) {
+        float sigma_t[3];
+        for (int k = 0; k < 3; ++k)
+            sigma_t[k] = pt.coef.sigma_a.v[k] + pt.coef.sigma_s.v[k];
+        float f[3], p[3];
+        if (skin_rng_uniform(rng) * pt.mu < sigma_t[h]) {
+            stats->tracking.real_collisions++;
+            for (int k = 0; k < 3; ++k) {
+                f[k] = pt.coef.sigma_s.v[k];
+                p[k] = sigma_t[k];
+            }
+            ev->type = hero_reweight(path, f, p) ? SKIN_TRACKING_SCATTER : SKIN_TRACKING_ABSORB;
+            ev->t = pt.t;
+            ev->p = pt.p;
+            ev->coef = pt.coef;
+            ev->throughput = path->throughput;
+            return;
+        }
+        stats->tracking.null_collisions++;
+        for (int k = 0; k < 3; ++k) {
+            float sigma_n = pt.mu - sigma_t[k];
+            f[k] = sigma_n;
+            p[k] = sigma_n > 0.0f ? sigma_n : 0.0f; /* a float-rounding overshoot is no density */
+        }
+        if (!hero_reweight(path, f, p)) {
+            ev->type = SKIN_TRACKING_ABSORB;
+            return;
+        }
+    }
+    ev->type = w.truncated ? SKIN_TRACKING_ABSORB : SKIN_TRACKING_ESCAPE;
+    ev->t = ray->t_max;
+    ev->throughput = path->throughput;
+}
+
+static void hero_flight(const skin_medium_t *medium, const skin_tracking_ray_t *ray, path_state_t *path,
+                        skin_rng_t *rng, skin_render_stats_t *stats, skin_tracking_event_t *ev)
+{
+    if (medium->type == SKIN_MEDIUM_HOMOGENEOUS)
+        hero_flight_homogeneous(medium, ray, path, rng, stats, ev);
+    else
+        hero_flight_null(medium, ray, path, rng, stats, ev);
 }
 
 /* One flight inside the current skin layer. 0 ends the path. */

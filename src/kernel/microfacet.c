@@ -16,8 +16,8 @@
  * critical angle of m, so eval is reciprocal to float precision.
  *
  * The sampling weight f |wi.z| / pdf simplifies, for both lobes, to
- * D(m) G |wo.m| / (|wo.z| pdf_m(m)) (times 1/etap^2 for radiance transmission): for GGX's
- * visible normals that is G / G1(wo), for Beckmann's D(m) m.z it is G |wo.m| / (|wo.z| m.z).
+ * D(m) G |wo.m| / (|wo.z| pdf_m(m)) (times 1/etap^2 for radiance transmission), which for
+ * visible-normal sampling (both distributions) is G / G1(wo) ≤ 1.
  * The test suite checks it against f |cos| / pdf and against an independent estimate.
  *
  * Multiple-scattering compensation (Kulla & Conty 2017, extended to refraction).
@@ -85,14 +85,92 @@ static skin_vec3_t sample_ggx_visible_normal(float alpha, skin_vec3_t wo, float 
     return skin_vec3_normalize(skin_vec3(alpha * h.x, alpha * h.y, fmaxf(1e-6f, h.z)));
 }
 
-/* Walter et al. 2007, Eq. 28: tan^2(theta_m) = -alpha^2 ln(1 - u1), phi_m = 2 pi u2. */
-static skin_vec3_t sample_beckmann_normal(float alpha, float u1, float u2)
+/* erf⁻¹ in single precision (Giles 2010's polynomial fits, relative error ~1e-6 for
+ * |x| < 1 - 1e-6; the caller keeps x inside that). */
+static float erfinv_approx(float x)
 {
-    float tan2 = -alpha * alpha * logf(1.0f - u1);
-    float cos_theta = 1.0f / sqrtf(1.0f + tan2);
-    float sin_theta = sqrtf(tan2) * cos_theta;
-    float phi = 2.0f * SKIN_PI * u2;
-    return skin_vec3(sin_theta * cosf(phi), sin_theta * sinf(phi), cos_theta);
+    float w = -logf((1.0f - x) * (1.0f + x)), p;
+    if (w < 5.0f) {
+        w -= 2.5f;
+        p = 2.81022636e-08f;
+        p = 3.43273939e-07f + p * w;
+        p = -3.5233877e-06f + p * w;
+        p = -4.39150654e-06f + p * w;
+        p = 0.00021858087f + p * w;
+        p = -0.00125372503f + p * w;
+        p = -0.00417768164f + p * w;
+        p = 0.246640727f + p * w;
+        p = 1.50140941f + p * w;
+    } else {
+        w = sqrtf(w) - 3.0f;
+        p = -0.000200214257f;
+        p = 0.000100950558f + p * w;
+        p = 0.00134934322f + p * w;
+        p = -0.00367342844f + p * w;
+        p = 0.00573950773f + p * w;
+        p = -0.0076224613f + p * w;
+        p = 0.00943887047f + p * w;
+        p = 1.00167406f + p * w;
+        p = 2.83297682f + p * w;
+    }
+    return p * x;
+}
+
+#define SQRT_PI_F 1.77245385f
+
+/*
+ * Beckmann's visible normals (the idea of Heitz & d'Eon 2014): in the stretched alpha = 1
+ * configuration, seen from a direction at angle theta in the xz plane, the microfacet
+ * slopes (x, y) have the density (cot theta - x) e^(-x² - y²) on x < cot theta: y is an
+ * independent Gaussian and x has, in the variable b = erf(x) ∈ [-1, erf(cot theta)],
+ *   C(b) = (1 + b + tan theta e^(-x²) / sqrt(pi)) / (1 + erf(cot theta) + tan theta e^(-cot² theta) / sqrt(pi)),
+ *   dC/db = (1 - x tan theta) / norm ≥ 0,
+ * inverted by Newton steps kept inside a bisection bracket.
+ */
+static void sample_beckmann_slopes(float cos_theta, float u1, float u2, float *slope_x, float *slope_y)
+{
+    const float edge = 1.0f - 1e-6f;
+    float b_y = fminf(fmaxf(2.0f * u2 - 1.0f, -edge), edge);
+    *slope_y = erfinv_approx(b_y);
+    if (cos_theta > 0.9999f) { /* seen from the normal: the slopes are a 2D Gaussian */
+        float b_x = fminf(fmaxf(2.0f * u1 - 1.0f, -edge), edge);
+        *slope_x = erfinv_approx(b_x);
+        return;
+    }
+    float sin_theta = sqrtf(fmaxf(0.0f, 1.0f - cos_theta * cos_theta));
+    float tan_theta = sin_theta / cos_theta, cot_theta = cos_theta / sin_theta;
+    float lo = -edge, hi = fminf(erff(cot_theta), edge);
+    float norm = 1.0f / (1.0f + erff(cot_theta) + tan_theta * expf(-cot_theta * cot_theta) / SQRT_PI_F);
+    float target = fminf(fmaxf(u1, 1e-6f), 1.0f - 1e-6f);
+    /* start from the normal-incidence answer, inside the bracket */
+    float b = fminf(fmaxf(2.0f * target - 1.0f, lo), hi);
+    for (int it = 0; it < 16; ++it) {
+        float x = erfinv_approx(b);
+        float value = norm * (1.0f + b + tan_theta * expf(-x * x) / SQRT_PI_F) - target;
+        if (fabsf(value) < 1e-6f)
+            break;
+        if (value > 0.0f)
+            hi = b;
+        else
+            lo = b;
+        float slope = norm * (1.0f - x * tan_theta);
+        float next = slope > 0.0f ? b - value / slope : 0.5f * (lo + hi);
+        b = next > lo && next < hi ? next : 0.5f * (lo + hi);
+    }
+    *slope_x = erfinv_approx(b);
+}
+
+/* Stretch wo to alpha = 1, sample the visible slopes there, rotate and unstretch them. */
+static skin_vec3_t sample_beckmann_visible_normal(float alpha, skin_vec3_t wo, float u1, float u2)
+{
+    float side = wo.z < 0.0f ? -1.0f : 1.0f;
+    skin_vec3_t v = skin_vec3_normalize(skin_vec3(side * alpha * wo.x, side * alpha * wo.y, side * wo.z));
+    float len = sqrtf(v.x * v.x + v.y * v.y);
+    float cos_phi = len > 0.0f ? v.x / len : 1.0f, sin_phi = len > 0.0f ? v.y / len : 0.0f;
+    float sx, sy;
+    sample_beckmann_slopes(fmaxf(v.z, 1e-6f), u1, u2, &sx, &sy);
+    float rx = cos_phi * sx - sin_phi * sy, ry = sin_phi * sx + cos_phi * sy;
+    return skin_vec3_normalize(skin_vec3(-alpha * rx, -alpha * ry, 1.0f));
 }
 
 skin_vec3_t skin_microfacet_sample_normal(skin_microfacet_distribution_t distribution, float alpha, skin_vec3_t wo,
@@ -100,23 +178,20 @@ skin_vec3_t skin_microfacet_sample_normal(skin_microfacet_distribution_t distrib
 {
     if (distribution == SKIN_MICROFACET_GGX)
         return sample_ggx_visible_normal(alpha, wo, u1, u2);
-    return sample_beckmann_normal(alpha, u1, u2);
+    return sample_beckmann_visible_normal(alpha, wo, u1, u2);
 }
 
 /* pdf_normal from parts the caller already has: Λ(wo), D(m), wo.z and wo.m. */
-static float pdf_normal(skin_microfacet_distribution_t distribution, float lambda_o, float d, float cos_o, float dot_o,
-                        skin_vec3_t m)
+static float pdf_normal(float lambda_o, float d, float cos_o, float dot_o)
 {
-    if (distribution == SKIN_MICROFACET_GGX)
-        return fabsf(dot_o) * d / ((1.0f + lambda_o) * fabsf(cos_o));
-    return d * m.z;
+    return fabsf(dot_o) * d / ((1.0f + lambda_o) * fabsf(cos_o));
 }
 
 float skin_microfacet_pdf_normal(skin_microfacet_distribution_t distribution, float alpha, skin_vec3_t wo,
                                  skin_vec3_t m)
 {
-    return pdf_normal(distribution, skin_microfacet_lambda(distribution, alpha, wo),
-                      skin_microfacet_d(distribution, alpha, m), wo.z, skin_vec3_dot(wo, m), m);
+    return pdf_normal(skin_microfacet_lambda(distribution, alpha, wo), skin_microfacet_d(distribution, alpha, m), wo.z,
+                      skin_vec3_dot(wo, m));
 }
 
 #include "kernel/microfacet_internal.h"
@@ -194,7 +269,7 @@ static float eval_single(const skin_interface_t *bsdf, skin_vec3_t wo, skin_vec3
     float d = skin_microfacet_d(bsdf->distribution, bsdf->alpha, m);
     float lambda_o = skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wo);
     float g = 1.0f / (1.0f + lambda_o + skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wi));
-    float pdf_m = pdf_normal(bsdf->distribution, lambda_o, d, cos_o, dot_o, m);
+    float pdf_m = pdf_normal(lambda_o, d, cos_o, dot_o);
     if (reflect) {
         float fresnel = skin_fresnel_dielectric(dot_o, bsdf->eta);
         *pdf = pdf_m / (4.0f * fabsf(dot_o)) * fresnel;
@@ -322,7 +397,7 @@ static skin_interface_sample_t sample_single(const skin_interface_t *bsdf, skin_
     skin_vec3_t m = skin_microfacet_sample_normal(bsdf->distribution, bsdf->alpha, wo, u1, u2);
     float dot_o = skin_vec3_dot(wo, m);
     if (dot_o * cos_o <= 0.0f)
-        return s; /* Beckmann's D(m) m.z sampling can pick a normal wo cannot see */
+        return s; /* float rounding at grazing wo: a normal wo cannot see */
     float cos_t;
     float fresnel = skin_fresnel_dielectric_cos_t(dot_o, bsdf->eta, &cos_t);
     float etap = 1.0f;
@@ -342,10 +417,9 @@ static skin_interface_sample_t sample_single(const skin_interface_t *bsdf, skin_
     float d = skin_microfacet_d(bsdf->distribution, bsdf->alpha, m);
     float lambda_o = skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wo);
     float g = 1.0f / (1.0f + lambda_o + skin_microfacet_lambda(bsdf->distribution, bsdf->alpha, wi));
-    float pdf_m = pdf_normal(bsdf->distribution, lambda_o, d, cos_o, dot_o, m);
-    /* D G |wo.m| / (|wo.z| pdf_m), simplified per sampler */
-    float weight = bsdf->distribution == SKIN_MICROFACET_GGX ? g * (1.0f + lambda_o)
-                                                             : g * fabsf(dot_o) / (fabsf(cos_o) * m.z);
+    float pdf_m = pdf_normal(lambda_o, d, cos_o, dot_o);
+    /* D G |wo.m| / (|wo.z| pdf_m) = G / G1(wo) for visible-normal sampling: at most 1 */
+    float weight = g * (1.0f + lambda_o);
     if (s.flags & SKIN_INTERFACE_REFLECTION) {
         s.pdf = pdf_m / (4.0f * fabsf(dot_o)) * fresnel;
     } else {

@@ -28,6 +28,10 @@
  *     angle from inside too), 4 roughnesses and both distributions, and the tabulated
  *     single-scattering albedo matches a Monte Carlo estimate of it; also with the denser
  *     medium outside.
+ * (g) visible-normal sampling bounds the single-scattering weight by G / G1(wo) <= 1 (times
+ *     the radiance factor 1/etap^2 of a refraction) at every angle, grazing included, for
+ *     both distributions (sampling D(m) m.z instead lets Beckmann's weight grow like
+ *     1 / |wo.z|: the fireflies of light leaving skin at grazing angles);
  * Fixed seeds; MC tolerances are 4 estimated standard errors.
  */
 #include <math.h>
@@ -549,6 +553,40 @@ static void test_sample_consistency(void)
     check_sample_consistency(made, 1);
 }
 
+/* ---------------------------------------------------------------- (g) bounded weights */
+
+static void test_weights_bounded(void)
+{
+    static const float roughness[3] = {0.1f, 0.35f, 1.0f};
+    static const double cos_theta[5] = {0.01, 0.05, 0.2, 0.6, 1.0};
+    skin_rng_t rng = skin_rng_make(77u, 7u, 0u);
+    for (int d = 0; d < 2; d++)
+        for (int r = 0; r < 3; r++) {
+            skin_interface_t bsdf = skin_interface_make(dists[d], roughness[r], ETA, 1.0f, SKIN_INTERFACE_RADIANCE);
+            bsdf.multiscatter = 0;
+            double worst = 0.0;
+            int samples = 0;
+            for (int a = 0; a < 5; a++)
+                for (int side = -1; side <= 1; side += 2) {
+                    skin_vec3_t wo = direction_deg(acos(cos_theta[a]) * 180.0 / PI_D, 0.3 + a, (float)side);
+                    for (int i = 0; i < 20000; i++) {
+                        skin_interface_sample_t s = skin_interface_sample(&bsdf, wo, skin_rng_uniform(&rng),
+                                                                          skin_rng_uniform(&rng), skin_rng_uniform(&rng));
+                        if (!s.flags)
+                            continue;
+                        /* the radiance factor of a refraction: 1/eta^2 going in, eta^2 coming out */
+                        double bound = (s.flags & SKIN_INTERFACE_TRANSMISSION) ? 1.0 / (s.eta * s.eta) : 1.0;
+                        worst = fmax(worst, s.weight / bound);
+                        samples++;
+                    }
+                }
+            SKIN_NOTE("%s r %.2f: largest weight / bound %.4f over %d samples", dist_names[d], roughness[r], worst,
+                      samples);
+            SKIN_CHECK(samples > 100000);
+            SKIN_CHECK(worst <= 1.0 + 1e-4);
+        }
+}
+
 /* ---------------------------------------------------------------- (e) distributions */
 
 /* ∫ D(m) m.z dω = 2 pi ∫ D(theta) cos sin dtheta = 1 (midpoint rule, 200,000 steps). */
@@ -769,6 +807,7 @@ int main(void)
     SKIN_RUN(test_projected_area);
     SKIN_RUN(test_reciprocity);
     SKIN_RUN(test_sample_consistency);
+    SKIN_RUN(test_weights_bounded);
     SKIN_RUN(test_albedo_consistency);
     SKIN_RUN(test_albedo_smooth_limit);
     SKIN_RUN(test_chi_square);

@@ -112,13 +112,26 @@ static int compare_blocks(const skin_film_t *a, const skin_film_t *b, int *compa
     return bad;
 }
 
+/* Mean over pixels and channels of the per-pixel variance of the estimate. */
+static double mean_variance(const skin_film_t *f)
+{
+    double sum = 0.0;
+    for (int y = 0; y < f->height; ++y)
+        for (int x = 0; x < f->width; ++x) {
+            skin_film_estimate_t e;
+            skin_film_estimate(f, x, y, &e);
+            sum += e.variance[0] + e.variance[1] + e.variance[2];
+        }
+    return sum / (3.0 * f->width * f->height);
+}
+
 #define VOXEL_SCENE                                                                                                 \
     "{\"unit_mm\": 10, \"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"fov\": 28, \"resolution\": [24, 24]},"  \
     " \"lights\": [{\"type\": \"background\", \"radiance\": [1, 1, 1]},"                                             \
     "   {\"type\": \"directional\", \"direction\": [-0.4, -0.5, -1], \"irradiance\": [1.5, 1.5, 1.5]}],"            \
     " \"objects\": [{\"type\": \"skin\", \"mesh\": \"vr_sphere.obj\", \"mode\": \"%s\", \"volume\": \"vr_sphere.nvdb\"," \
     "   \"melanin\": 0.05, \"blend\": 0.6, \"hemoglobin\": 0.03, \"thickness_mm\": 0.1}],"                           \
-    " \"integrator\": {\"spp\": %d, \"seed\": 4, \"majorant\": \"%s\"}}"
+    " \"integrator\": {\"spp\": %d, \"seed\": 4, \"majorant\": \"%s\", \"estimator\": \"%s\"}}"
 
 static void test_voxel_matches_homogeneous(void)
 {
@@ -143,13 +156,16 @@ static void test_voxel_matches_homogeneous(void)
     }
     char json[4096];
     skin_render_summary_t s_hom, s_local, s_global;
-    snprintf(json, sizeof json, VOXEL_SCENE, "homogeneous", 48, "local");
+    snprintf(json, sizeof json, VOXEL_SCENE, "homogeneous", 48, "local", "spectral");
     skin_film_t *hom = render(json, &s_hom);
-    snprintf(json, sizeof json, VOXEL_SCENE, "voxel", 48, "local");
+    snprintf(json, sizeof json, VOXEL_SCENE, "voxel", 48, "local", "spectral");
     skin_film_t *local = render(json, &s_local);
-    snprintf(json, sizeof json, VOXEL_SCENE, "voxel", 48, "global");
+    snprintf(json, sizeof json, VOXEL_SCENE, "voxel", 48, "global", "spectral");
     skin_film_t *global = render(json, &s_global);
-    if (hom && local && global) {
+    skin_render_summary_t s_hero;
+    snprintf(json, sizeof json, VOXEL_SCENE, "voxel", 48, "local", "hero");
+    skin_film_t *hero = render(json, &s_hero);
+    if (hom && local && global && hero) {
         int compared = 0;
         int bad = compare_blocks(hom, local, &compared);
         SKIN_NOTE("voxel vs homogeneous: %d of %d block-channels beyond 4 sigma", bad, compared);
@@ -166,7 +182,14 @@ static void test_voxel_matches_homogeneous(void)
                   (unsigned long long)s_global.stats.tracking.null_collisions);
         SKIN_CHECK(lookups_local <= lookups_global);
         SKIN_CHECK(s_local.stats.leaks == 0 && s_local.stats.volume_events > 0);
+        /* The hero estimator's null-collision spectral MIS (integrator.c) is unbiased for
+         * heterogeneous media too: same image as homogeneous mode within noise. */
+        bad = compare_blocks(hom, hero, &compared);
+        SKIN_NOTE("voxel hero vs homogeneous: %d of %d block-channels beyond 4 sigma", bad, compared);
+        SKIN_CHECK(bad <= compared / 50);
+        SKIN_NOTE("mean pixel variance, voxel spectral / voxel hero: %.2f", mean_variance(local) / mean_variance(hero));
     }
+    skin_film_destroy(&hero);
     skin_film_destroy(&hom);
     skin_film_destroy(&local);
     skin_film_destroy(&global);
