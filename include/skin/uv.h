@@ -48,6 +48,26 @@
  * offset 1.7 z): the dermis texture is blurred by about its depth, which hemoglobin, a smooth
  * field under a diffusing epidermis, tolerates; voxel mode instead blurs by its voxel size.
  *
+ * Tattoo ink (skin/edit.h's ink channel contract; optional, ink.texels NULL without it): a
+ * third absorber in the dermis, its μa per channel added to Eq. 6 where C's depth below the
+ * OUTER surface, d = t + z, lies in the band [a, b] (t the epidermis thickness, the inner
+ * mesh's offset; z the perpendicular depth of the band rule above). The ink fields are read
+ * exactly like hemoglobin: the same hits, the same A/B weights, the same chart rule (on one
+ * chart at the interpolated UV, across charts the looked-up values interpolated), the same
+ * bilinear texel weights; with no hit in the band d is infinite and the ink 0 (not the
+ * texture mean: ink is local). Never in the epidermis. With both hits counting, z is the
+ * SMALLER of the two depths — C's depth below the nearer side, its true depth in a thin part
+ * (ear, nose). The weighted depth (b z_A + a z_B) / (a + b) looks natural but is not C's
+ * depth: on a flat slab of dermis of thickness T it gives 2 z_A z_B / T, twice the depth of a
+ * point near one side. Curvature: the perpendicular depth to the hit triangle's plane is
+ * exact on flat skin. Under convex skin it is never less than the true depth (the distance
+ * to a convex surface is the least distance to its tangent planes) and reads about
+ * z + z² / (2 R cos² θ) for a ray at θ to the normal, R the radius of curvature, up to 2z for
+ * grazing rays: at z = 0.5 mm under a 40 mm sphere 22 % of lookups read more than 1.1 z and
+ * the mean excess is 9 % of z (the sphere's exact chord geometry, sampled). So on curved
+ * skin the ink band sits a little shallower and thinner than [a, b] (concave skin: the
+ * other way), and its edges are soft over that spread.
+ *
  * Direction from a hash, not an RNG: skin_medium_sample_point has no random numbers, and
  * a hash keeps it a pure function of the point — the medium is one fixed (if
  * sub-micron-noisy) coefficient field, so every tracking estimator is unbiased for it as for
@@ -59,7 +79,9 @@
  * Majorants: per layer, σt bounds over the whole texture — the range of each field over its
  * texels pushed through Eq. 4 or 6 at the corners of the range box (both equations are
  * bilinear in their two fields, so the extremes sit at corners), plus μs. One segment per
- * layer, as the homogeneous layers have. Each lookup casts SKIN_UV_CASTS_PER_LOOKUP rays.
+ * layer, as the homogeneous layers have; the dermis's adds each ink channel's largest texel
+ * (conservative: one segment per layer cannot follow where the ink is). Each lookup casts
+ * SKIN_UV_CASTS_PER_LOOKUP rays.
  *
  * State: read-only after the host built it (skin/uv_volume.h); per lookup only stack memory
  * (no allocation, no locks: rtcIntersect1 on committed scenes is thread-safe). Units:
@@ -107,6 +129,13 @@ typedef struct skin_uv_bounds {
     skin_rgb_t sigma_min;
 } skin_uv_bounds_t;
 
+/* Tattoo ink: width × height texels (the texture's size) of 3 floats, μa per scene unit of
+ * R, G, B, top row first, and the band it fills below the outer surface. */
+typedef struct skin_uv_ink {
+    const float *texels;        /* host-owned; NULL: the texture has no ink */
+    float depth_min, depth_max; /* [a, b], scene units, 0 <= a < b <= D */
+} skin_uv_ink_t;
+
 typedef struct skin_uv_volume {
     RTCScene boundary[2];         /* [layer]: epidermis: outer (geomID 0) + inner (1); dermis: inner (0) */
     const skin_mesh_t *outer;     /* not owned: the outer surface */
@@ -115,6 +144,8 @@ typedef struct skin_uv_volume {
     skin_uv_texture_t texture;
     skin_uv_values_t mean;        /* texel means: the dermis background below the band */
     float dermis_depth;           /* D, scene units */
+    float thickness;              /* t, the epidermis (the inner mesh's offset), scene units */
+    skin_uv_ink_t ink;            /* tattoo ink (optional) */
     skin_bio_channels_t channels; /* Eqs. 4, 6 constants and μs, per scene unit */
     float g;                      /* Henyey-Greenstein anisotropy of both layers */
     skin_uv_bounds_t bounds[2];   /* [layer] */
@@ -128,6 +159,9 @@ typedef struct skin_uv_locate {
     int same_chart;        /* 1: A and B on one UV chart (UVs interpolated), 0: values interpolated */
     skin_uv_t uv;          /* the interpolated UV when both hit on one chart (else A's or B's) */
     skin_uv_values_t values; /* the fields at C */
+    float depth;           /* dermis: d = t + z below the outer surface (INFINITY: no hit in the band);
+                            * epidermis: 0 (not measured) */
+    skin_rgb_t ink;        /* the ink μa at C, per scene unit: 0 outside [a, b], in the epidermis, without ink */
 } skin_uv_locate_t;
 
 /* The correct lerp on AB: UV_A weighted by b / (a + b), UV_B by a / (a + b) (the mean when a + b = 0). */
@@ -149,6 +183,10 @@ skin_vec3_t skin_uv_direction(skin_vec3_t p, int layer);
 
 /* Steps 2-5 above along a given unit direction d: the hits, the interpolation, the fields. */
 void skin_uv_locate(const skin_uv_volume_t *v, int layer, skin_vec3_t p, skin_vec3_t d, skin_uv_locate_t *out);
+
+/* The coefficients of a lookup, per scene unit: Eq. 4 or Eq. 6 of its fields, plus its ink in the dermis. */
+void skin_uv_mix(const skin_uv_volume_t *v, int layer, const skin_uv_locate_t *at, skin_rgb_t *sigma_a,
+                 skin_rgb_t *sigma_s);
 
 /* Coefficients at p in `layer`, per scene unit (direction from skin_uv_direction). */
 void skin_uv_coefficients(const skin_uv_volume_t *v, int layer, skin_vec3_t p, skin_rgb_t *sigma_a,

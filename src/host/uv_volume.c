@@ -12,7 +12,15 @@
  * Bounds: σt = σa + μs with μs constant per layer; σa(Eq. 4) is bilinear in (melanin, blend)
  * and σa(Eq. 6) in (hemoglobin, oxygenation), so over the box of field ranges its extremes
  * sit at the four corners. Lookups return convex combinations of texels (uv.h), inside the
- * box.
+ * box. Ink only adds to the dermis's σa, by at most each channel's largest texel.
+ *
+ * Ink: the channels ink_r, ink_g, ink_b (all three or none; finite, >= 0, mm⁻¹) are packed
+ * as 3 floats per texel already in per scene unit (× unit_mm); the band comes from the
+ * attributes ink_depth_min_mm / ink_depth_max_mm (skin/edit.h's defaults where absent) and
+ * must satisfy 0 <= a < b <= D. The epidermis thickness t (the inner mesh's offset, from
+ * which the band's depth counts) is params.thickness_mm, or, when that is not positive,
+ * measured: the least distance between an outer vertex and its inner copy (skin_mesh_offset
+ * moves every vertex by t times a scale >= 1, exactly 1 on smooth skin).
  */
 #include "skin/uv_volume.h"
 
@@ -20,12 +28,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "skin/edit.h"
+
 #define UV_CHART_TOLERANCE 1e-6f
 
 /* The volume and what it owns (the kernel struct first, so the handle is its address). */
 typedef struct uv_volume_host {
     skin_uv_volume_t volume;
     float *texels;
+    float *ink;
     uint32_t *chart;
 } uv_volume_host_t;
 
@@ -37,17 +48,20 @@ skin_uv_params_t skin_uv_params_default(void)
     p.oxygenation = SKIN_BIO_DEFAULT_OXYGENATION;
     p.g = 0.0;
     p.channels = NULL;
+    p.thickness_mm = NAN;
     return p;
 }
 
 /* ---------------------------------------------------------------- texture */
 
-static skin_result_t check_channel(skin_context_t *ctx, const char *name, const skin_image_t *img, int channel)
+/* Every value of `channel` finite and in [0, hi] (hi INFINITY: only >= 0). */
+static skin_result_t check_channel_range(skin_context_t *ctx, const char *name, const skin_image_t *img, int channel,
+                                         float hi, const char *range)
 {
     size_t n = (size_t)img->width * (size_t)img->height, bad = 0, first = 0;
     for (size_t i = 0; i < n; ++i) {
         float x = img->pixels[i * (size_t)img->channels + (size_t)channel];
-        if (!(x >= 0.0f && x <= 1.0f)) {
+        if (!(x >= 0.0f && x <= hi) || !isfinite(x)) {
             if (bad++ == 0)
                 first = i;
         }
@@ -55,9 +69,14 @@ static skin_result_t check_channel(skin_context_t *ctx, const char *name, const 
     if (bad == 0)
         return SKIN_OK;
     return skin_error(ctx, SKIN_ERR_BAD_INPUT,
-                      "%s: %zu of %zu values of '%s' are outside [0, 1] or not finite (the first at texel (%zu, %zu): %g)",
-                      name, bad, n, img->channel_names[channel], first % (size_t)img->width,
+                      "%s: %zu of %zu values of '%s' are outside %s or not finite (the first at texel (%zu, %zu): %g)",
+                      name, bad, n, img->channel_names[channel], range, first % (size_t)img->width,
                       first / (size_t)img->width, (double)img->pixels[first * (size_t)img->channels + (size_t)channel]);
+}
+
+static skin_result_t check_channel(skin_context_t *ctx, const char *name, const skin_image_t *img, int channel)
+{
+    return check_channel_range(ctx, name, img, channel, 1.0f, "[0, 1]");
 }
 
 /* Pack melanin, blend, hemoglobin, oxygenation per texel; field ranges and means. */
@@ -73,9 +92,6 @@ static skin_result_t pack_texture(skin_context_t *ctx, const char *name, const s
     for (int f = 0; f < SKIN_UV_FIELD_COUNT; ++f)
         if (channel[f] >= 0 && (r = check_channel(ctx, name, img, channel[f])) != SKIN_OK)
             return r;
-    if (skin_image_find_channel(img, "thickness") >= 0)
-        skin_note(ctx, "%s: uv mode does not read the 'thickness' channel: the epidermis is the offset by thickness_mm",
-                  name);
     size_t n = (size_t)img->width * (size_t)img->height;
     h->texels = malloc(sizeof *h->texels * SKIN_UV_FIELD_COUNT * n);
     if (!h->texels)
@@ -100,6 +116,76 @@ static skin_result_t pack_texture(skin_context_t *ctx, const char *name, const s
     for (int f = 0; f < SKIN_UV_FIELD_COUNT; ++f)
         v->mean.v[f] = (float)(sum[f] / (double)n);
     return SKIN_OK;
+}
+
+/* ---------------------------------------------------------------- ink */
+
+/* The ink channels (μa, mm⁻¹) packed per scene unit, their per-channel maxima and the band. */
+static skin_result_t pack_ink(skin_context_t *ctx, const char *name, const skin_image_t *img,
+                              const skin_uv_params_t *p, uv_volume_host_t *h, skin_rgb_t *ink_max)
+{
+    static const char *const names[SKIN_CHANNELS] = {SKIN_EDIT_CHANNEL_INK_R, SKIN_EDIT_CHANNEL_INK_G,
+                                                     SKIN_EDIT_CHANNEL_INK_B};
+    int channel[SKIN_CHANNELS], found = 0;
+    for (int c = 0; c < SKIN_CHANNELS; ++c) {
+        channel[c] = skin_image_find_channel(img, names[c]);
+        found += channel[c] >= 0;
+        ink_max->v[c] = 0.0f;
+    }
+    if (found == 0)
+        return SKIN_OK;
+    for (int c = 0; c < SKIN_CHANNELS; ++c)
+        if (channel[c] < 0)
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                              "%s: has tattoo ink channels but not '%s' (ink needs ink_r, ink_g, ink_b)", name,
+                              names[c]);
+    skin_result_t r;
+    for (int c = 0; c < SKIN_CHANNELS; ++c)
+        if ((r = check_channel_range(ctx, name, img, channel[c], INFINITY, "[0, inf) per mm")) != SKIN_OK)
+            return r;
+    double a = SKIN_EDIT_DEFAULT_INK_DEPTH_MIN_MM, b = SKIN_EDIT_DEFAULT_INK_DEPTH_MAX_MM;
+    int has_a = skin_image_get_double(img, SKIN_EDIT_ATTR_INK_DEPTH_MIN, &a);
+    int has_b = skin_image_get_double(img, SKIN_EDIT_ATTR_INK_DEPTH_MAX, &b);
+    if (!(a >= 0.0 && a < b && b <= p->dermis_depth_mm))
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                          "%s: ink depth band %g..%g mm is not 0 <= a < b <= %g mm (the dermis band depth)", name, a, b,
+                          p->dermis_depth_mm);
+    if (!has_a || !has_b)
+        skin_note(ctx, "%s: ink channels without %s / %s: the ink lies %g..%g mm below the surface", name,
+                  SKIN_EDIT_ATTR_INK_DEPTH_MIN, SKIN_EDIT_ATTR_INK_DEPTH_MAX, a, b);
+    size_t n = (size_t)img->width * (size_t)img->height;
+    h->ink = malloc(sizeof *h->ink * SKIN_CHANNELS * n);
+    if (!h->ink)
+        return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory for the ink of %zu texels", name, n);
+    float scale = (float)p->unit_mm;
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < SKIN_CHANNELS; ++c) {
+            float x = img->pixels[i * (size_t)img->channels + (size_t)channel[c]] * scale;
+            h->ink[SKIN_CHANNELS * i + (size_t)c] = x;
+            ink_max->v[c] = fmaxf(ink_max->v[c], x);
+        }
+    skin_uv_volume_t *v = &h->volume;
+    v->ink.texels = h->ink;
+    v->ink.depth_min = (float)(a / p->unit_mm);
+    v->ink.depth_max = (float)(b / p->unit_mm);
+    return SKIN_OK;
+}
+
+/* t in scene units: the parameter, else the least vertex displacement between the meshes (0 if they differ). */
+static float epidermis_thickness(const skin_mesh_t *outer, const skin_mesh_t *inner, const skin_uv_params_t *p)
+{
+    if (p->thickness_mm > 0.0 && isfinite(p->thickness_mm))
+        return (float)(p->thickness_mm / p->unit_mm);
+    if (inner->vertex_count != outer->vertex_count || outer->vertex_count == 0)
+        return 0.0f;
+    double least = INFINITY;
+    for (uint32_t i = 0; i < outer->vertex_count; ++i) {
+        double dx = (double)outer->positions[i].x - inner->positions[i].x;
+        double dy = (double)outer->positions[i].y - inner->positions[i].y;
+        double dz = (double)outer->positions[i].z - inner->positions[i].z;
+        least = fmin(least, sqrt(dx * dx + dy * dy + dz * dz));
+    }
+    return (float)least;
 }
 
 /* ---------------------------------------------------------------- charts */
@@ -292,6 +378,9 @@ skin_result_t skin_uv_volume_create(skin_context_t *ctx, RTCDevice device, const
     skin_result_t r = check_params(ctx, name, outer, inner, p);
     if (r != SKIN_OK)
         return r;
+    if (!(isnan(p->thickness_mm) || (p->thickness_mm > 0.0 && isfinite(p->thickness_mm))))
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "%s: epidermis thickness %g mm must be positive", name,
+                          p->thickness_mm);
     uv_volume_host_t *h = calloc(1, sizeof *h);
     if (!h)
         return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", name);
@@ -299,15 +388,38 @@ skin_result_t skin_uv_volume_create(skin_context_t *ctx, RTCDevice device, const
     v->outer = outer;
     v->inner = inner;
     scale_channels(v, p);
+    v->thickness = epidermis_thickness(outer, inner, p);
     float lo[SKIN_UV_FIELD_COUNT], hi[SKIN_UV_FIELD_COUNT];
+    skin_rgb_t ink_max;
     if ((r = pack_texture(ctx, name, coefficients, p->oxygenation, h, lo, hi)) != SKIN_OK ||
+        (r = pack_ink(ctx, name, coefficients, p, h, &ink_max)) != SKIN_OK ||
         (r = build_charts(ctx, name, outer, h)) != SKIN_OK ||
         (r = build_boundaries(ctx, device, outer, inner, v)) != SKIN_OK) {
         skin_uv_volume_destroy(&v);
         return r;
     }
+    if (v->ink.texels && !(v->thickness > 0.0f)) {
+        skin_uv_volume_destroy(&v);
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                          "%s: the ink's depth band counts from the outer surface, but the inner mesh is not an offset "
+                          "of the outer one and no epidermis thickness was given",
+                          name);
+    }
+    if (skin_image_find_channel(coefficients, "thickness") >= 0) {
+        if (v->ink.texels)
+            skin_note(ctx,
+                      "%s: uv mode does not read the 'thickness' channel: the epidermis is the offset by thickness_mm "
+                      "(%g mm), and the ink's depth band counts from it",
+                      name, (double)v->thickness * p->unit_mm);
+        else
+            skin_note(ctx,
+                      "%s: uv mode does not read the 'thickness' channel: the epidermis is the offset by thickness_mm",
+                      name);
+    }
     layer_bounds(v, SKIN_UV_EPIDERMIS, lo, hi);
     layer_bounds(v, SKIN_UV_DERMIS, lo, hi);
+    for (int c = 0; c < SKIN_CHANNELS; c++) /* ink only adds to the dermis's σa (the minorant keeps) */
+        v->bounds[SKIN_UV_DERMIS].sigma_maj.v[c] += ink_max.v[c] * (1.0f + 1e-5f);
     *out = v;
     return SKIN_OK;
 }
@@ -321,6 +433,7 @@ void skin_uv_volume_destroy(skin_uv_volume_t **volume)
         if (h->volume.boundary[l])
             rtcReleaseScene(h->volume.boundary[l]);
     free(h->texels);
+    free(h->ink);
     free(h->chart);
     free(h);
     *volume = NULL;

@@ -1,7 +1,8 @@
 /*
  * uv.c — one uv-mode medium lookup: hashed direction, the two Embree casts to the layer
  * boundary, the correct Eq. 8 lerp (or the coefficient lerp across UV charts), the bilinear
- * texture read and the biophysical mixing (see uv.h for the method and its reasons).
+ * texture read, the tattoo ink's depth band and the biophysical mixing (see uv.h for the
+ * method and its reasons).
  *
  * Hash: the three coordinates' float bits (and the layer) go through a 32-bit integer
  * finaliser (the "lowbias32" constants of Wellons' hash prospector), chained; two 24-bit
@@ -52,22 +53,64 @@ skin_vec3_t skin_uv_direction(skin_vec3_t p, int layer)
 
 /* ---------------------------------------------------------------- texture */
 
-skin_uv_values_t skin_uv_texture_sample(const skin_uv_texture_t *t, skin_uv_t uv)
+/* The four texels around (u, v) and the bilinear weights (texel indices, not float offsets). */
+typedef struct skin_uv_bilinear {
+    size_t i00, i10, i01, i11;
+    float ax, ay;
+} skin_uv_bilinear_t;
+
+SKIN_DEVICE skin_uv_bilinear_t skin_uv_bilinear_at(int w, int h, skin_uv_t uv)
 {
-    int w = t->width, h = t->height;
     float x = (uv.u - floorf(uv.u)) * (float)w - 0.5f, y = (1.0f - (uv.v - floorf(uv.v))) * (float)h - 0.5f;
-    float fx = floorf(x), fy = floorf(y), ax = x - fx, ay = y - fy;
+    float fx = floorf(x), fy = floorf(y);
     int x0 = ((int)fx % w + w) % w, y0 = ((int)fy % h + h) % h;
     int x1 = x0 + 1 == w ? 0 : x0 + 1, y1 = y0 + 1 == h ? 0 : y0 + 1;
-    const float *p00 = t->texels + SKIN_UV_FIELD_COUNT * ((size_t)y0 * (size_t)w + (size_t)x0);
-    const float *p10 = t->texels + SKIN_UV_FIELD_COUNT * ((size_t)y0 * (size_t)w + (size_t)x1);
-    const float *p01 = t->texels + SKIN_UV_FIELD_COUNT * ((size_t)y1 * (size_t)w + (size_t)x0);
-    const float *p11 = t->texels + SKIN_UV_FIELD_COUNT * ((size_t)y1 * (size_t)w + (size_t)x1);
+    skin_uv_bilinear_t b;
+    b.i00 = (size_t)y0 * (size_t)w + (size_t)x0;
+    b.i10 = (size_t)y0 * (size_t)w + (size_t)x1;
+    b.i01 = (size_t)y1 * (size_t)w + (size_t)x0;
+    b.i11 = (size_t)y1 * (size_t)w + (size_t)x1;
+    b.ax = x - fx;
+    b.ay = y - fy;
+    return b;
+}
+
+/* Field f of `fields`-float texels at b. */
+SKIN_DEVICE float skin_uv_bilinear_field(const float *texels, int fields, const skin_uv_bilinear_t *b, int f)
+{
+    size_t n = (size_t)fields;
+    float p00 = texels[n * b->i00 + (size_t)f], p10 = texels[n * b->i10 + (size_t)f];
+    float p01 = texels[n * b->i01 + (size_t)f], p11 = texels[n * b->i11 + (size_t)f];
+    float top = p00 + b->ax * (p10 - p00), bottom = p01 + b->ax * (p11 - p01);
+    return top + b->ay * (bottom - top);
+}
+
+skin_uv_values_t skin_uv_texture_sample(const skin_uv_texture_t *t, skin_uv_t uv)
+{
+    skin_uv_bilinear_t b = skin_uv_bilinear_at(t->width, t->height, uv);
     skin_uv_values_t r;
-    for (int f = 0; f < SKIN_UV_FIELD_COUNT; f++) {
-        float top = p00[f] + ax * (p10[f] - p00[f]), bottom = p01[f] + ax * (p11[f] - p01[f]);
-        r.v[f] = top + ay * (bottom - top);
-    }
+    for (int f = 0; f < SKIN_UV_FIELD_COUNT; f++)
+        r.v[f] = skin_uv_bilinear_field(t->texels, SKIN_UV_FIELD_COUNT, &b, f);
+    return r;
+}
+
+/* The ink μa at (u, v): the same texels and weights as skin_uv_texture_sample. */
+SKIN_DEVICE skin_rgb_t skin_uv_ink_sample(const skin_uv_volume_t *v, skin_uv_t uv)
+{
+    skin_uv_bilinear_t b = skin_uv_bilinear_at(v->texture.width, v->texture.height, uv);
+    skin_rgb_t r;
+    for (int c = 0; c < SKIN_CHANNELS; c++)
+        r.v[c] = skin_uv_bilinear_field(v->ink.texels, SKIN_CHANNELS, &b, c);
+    return r;
+}
+
+SKIN_DEVICE skin_rgb_t skin_uv_rgb_lerp(skin_rgb_t a, float dist_a, skin_rgb_t b, float dist_b)
+{
+    float sum = dist_a + dist_b;
+    float w_a = sum > 0.0f ? dist_b / sum : 0.5f;
+    skin_rgb_t r;
+    for (int c = 0; c < SKIN_CHANNELS; c++)
+        r.v[c] = w_a * a.v[c] + (1.0f - w_a) * b.v[c];
     return r;
 }
 
@@ -147,6 +190,39 @@ void skin_uv_locate(const skin_uv_volume_t *v, int layer, skin_vec3_t p, skin_ve
         out->uv = (skin_uv_t){0.0f, 0.0f};
         out->values = v->mean;
     }
+    /* Tattoo ink (uv.h): the depth below the outer surface, d = t + z with z the nearer
+     * counted hit's perpendicular depth; ink only inside [a, b], read like the fields above. */
+    for (int c = 0; c < SKIN_CHANNELS; c++)
+        out->ink.v[c] = 0.0f;
+    out->depth = 0.0f;
+    if (layer != SKIN_UV_DERMIS)
+        return;
+    float z = has_a && has_b ? fminf(a.depth, b.depth) : has_a ? a.depth : has_b ? b.depth : INFINITY;
+    out->depth = v->thickness + z;
+    if (!v->ink.texels || !(out->depth >= v->ink.depth_min && out->depth <= v->ink.depth_max))
+        return;
+    if (has_a && has_b && !out->same_chart)
+        out->ink = skin_uv_rgb_lerp(skin_uv_ink_sample(v, a.uv), a.dist, skin_uv_ink_sample(v, b.uv), b.dist);
+    else
+        out->ink = skin_uv_ink_sample(v, out->uv);
+}
+
+void skin_uv_mix(const skin_uv_volume_t *v, int layer, const skin_uv_locate_t *at, skin_rgb_t *sigma_a,
+                 skin_rgb_t *sigma_s)
+{
+    const skin_bio_channels_t *ch = &v->channels;
+    for (int c = 0; c < SKIN_CHANNELS; c++) {
+        if (layer == SKIN_UV_EPIDERMIS) {
+            sigma_a->v[c] =
+                skin_bio_mu_a_epidermis(ch, c, at->values.v[SKIN_UV_MELANIN], at->values.v[SKIN_UV_BLEND]);
+            sigma_s->v[c] = ch->mu_s_epidermis[c];
+        } else {
+            sigma_a->v[c] =
+                skin_bio_mu_a_dermis(ch, c, at->values.v[SKIN_UV_HEMOGLOBIN], at->values.v[SKIN_UV_OXYGENATION]) +
+                at->ink.v[c];
+            sigma_s->v[c] = ch->mu_s_dermis[c];
+        }
+    }
 }
 
 void skin_uv_coefficients(const skin_uv_volume_t *v, int layer, skin_vec3_t p, skin_rgb_t *sigma_a,
@@ -154,15 +230,5 @@ void skin_uv_coefficients(const skin_uv_volume_t *v, int layer, skin_vec3_t p, s
 {
     skin_uv_locate_t at;
     skin_uv_locate(v, layer, p, skin_uv_direction(p, layer), &at);
-    const skin_bio_channels_t *ch = &v->channels;
-    for (int c = 0; c < SKIN_CHANNELS; c++) {
-        if (layer == SKIN_UV_EPIDERMIS) {
-            sigma_a->v[c] = skin_bio_mu_a_epidermis(ch, c, at.values.v[SKIN_UV_MELANIN], at.values.v[SKIN_UV_BLEND]);
-            sigma_s->v[c] = ch->mu_s_epidermis[c];
-        } else {
-            sigma_a->v[c] =
-                skin_bio_mu_a_dermis(ch, c, at.values.v[SKIN_UV_HEMOGLOBIN], at.values.v[SKIN_UV_OXYGENATION]);
-            sigma_s->v[c] = ch->mu_s_dermis[c];
-        }
-    }
+    skin_uv_mix(v, layer, &at, sigma_a, sigma_s);
 }
