@@ -122,6 +122,10 @@ if(SKIN_SANITIZE) # fewer samples under the sanitizers (the test still asserts, 
 endif()
 # --- tests: uv medium (end)
 
+# --- tests: uv ink (begin)
+skin_unit_test(test_uv_ink render/test_uv_ink.c skin_render skin_voxelize)
+# --- tests: uv ink (end)
+
 # --- compare-modes (begin)
 # skinvdb compare-modes: identical modes, voxel vs homogeneous report files, bad input.
 add_test(NAME cli_compare_modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare_modes.sh $<TARGET_FILE:skinvdb>)

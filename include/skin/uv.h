@@ -28,6 +28,17 @@
  *      same weights: texture(UV_A) b/(a+b) + texture(UV_B) a/(a+b). On one chart the UV is
  *      interpolated and looked up once (the paper's method). Both are convex combinations of
  *      texel values, so every field stays within its texel range (the majorants rely on it).
+ *      One chart is not enough: a chart that wraps round (a UV sphere's, cut at u = 0 | 1; a
+ *      head's round the back) has both sides of its cut in one connected set, so A at u 0.96
+ *      and B at u 0.01 passed as one chart and the lerp read u 0.49, the far side of the
+ *      texture. So the UVs are interpolated only when also |UV_A - UV_B| <= 4 s (a + b), s the
+ *      larger UV stretch (UV units per scene unit in the most stretched direction, the
+ *      largest singular value of the triangle's UV map; the host stores it per triangle) of
+ *      the two hit triangles: a locally linear map moves the UV by at most s |AB|; the factor
+ *      4 leaves room for the stretch changing between triangles and for the epidermis, whose
+ *      A and B lie on two surfaces. A cut's jump, of order 1 in UV, fails it unless |AB|
+ *      exceeds 1 / (4 s), a quarter of the texture's span on the surface. Where it fails the
+ *      values are interpolated (always safe: a convex combination of the two hits' values).
  *   5. bilinear lookup between texel centres with wrap in u and v (v = 0 is the image's
  *      bottom row, OBJ convention), as voxelize samples the same texture; μa from Eq. 4
  *      (epidermis: melanin, blend) or Eq. 6 (dermis: hemoglobin, oxygenation); μs constant
@@ -141,6 +152,7 @@ typedef struct skin_uv_volume {
     const skin_mesh_t *outer;     /* not owned: the outer surface */
     const skin_mesh_t *inner;     /* not owned: its offset (same triangles and UVs) */
     const uint32_t *chart;        /* [triangle_count]: UV chart of each triangle (both meshes) */
+    const float *stretch;         /* [triangle_count]: the outer triangle's UV stretch s, UV per scene unit */
     skin_uv_texture_t texture;
     skin_uv_values_t mean;        /* texel means: the dermis background below the band */
     float dermis_depth;           /* D, scene units */
@@ -156,7 +168,7 @@ typedef struct skin_uv_locate {
     int hits;              /* bit 0: A found (and, in the dermis, within the band), bit 1: B */
     float dist_a, dist_b;  /* distances C→A, C→B, scene units */
     skin_uv_t uv_a, uv_b;  /* texture coordinates at A and B */
-    int same_chart;        /* 1: A and B on one UV chart (UVs interpolated), 0: values interpolated */
+    int same_chart;        /* 1: A and B on one UV chart, UVs continuous (UVs interpolated), 0: values interpolated */
     skin_uv_t uv;          /* the interpolated UV when both hit on one chart (else A's or B's) */
     skin_uv_values_t values; /* the fields at C */
     float depth;           /* dermis: d = t + z below the outer surface (INFINITY: no hit in the band);

@@ -19,7 +19,8 @@
  * Built here: boundary[EPIDERMIS] = one Embree scene with the outer (geomID 0) and inner
  * (geomID 1) meshes, boundary[DERMIS] = the inner mesh alone (copies of the positions, on
  * the caller's device); chart[t] = the UV chart of triangle t (union-find over edges whose
- * two triangles give both end vertices the same UV, within 1e-6); texels as 4 floats
+ * two triangles give both end vertices the same UV, within 1e-6); stretch[t] = the largest
+ * singular value of triangle t's UV map (uv.h step 4); texels as 4 floats
  * (melanin, blend, hemoglobin, oxygenation); the ink as 3 floats per texel, per scene unit;
  * the texel means (the dermis background); σt bounds per layer from each field's texel range
  * at the corners of the range box, the dermis's plus each ink channel's largest texel.

@@ -7,7 +7,9 @@
  * edge sit side by side, and they are joined (union-find, path halving) when both end
  * vertices carry the same UV in both. A seam edge separates charts; so does an edge used
  * by one or more than two triangles. Chart ids are the union-find roots (only equality is
- * ever asked).
+ * ever asked). Per triangle also its UV stretch (uv.h step 4): the UV map's Jacobian in a
+ * frame of the triangle's plane, its largest singular value from the Frobenius norm and the
+ * determinant.
  *
  * Bounds: σt = σa + μs with μs constant per layer; σa(Eq. 4) is bilinear in (melanin, blend)
  * and σa(Eq. 6) in (hemoglobin, oxygenation), so over the box of field ranges its extremes
@@ -38,6 +40,7 @@ typedef struct uv_volume_host {
     float *texels;
     float *ink;
     uint32_t *chart;
+    float *stretch;
 } uv_volume_host_t;
 
 skin_uv_params_t skin_uv_params_default(void)
@@ -263,6 +266,39 @@ static skin_result_t build_charts(skin_context_t *ctx, const char *name, const s
     return SKIN_OK;
 }
 
+/* The largest singular value of triangle t's UV map (UV units per scene unit). */
+static float triangle_stretch(const skin_mesh_t *m, uint32_t t)
+{
+    skin_vec3_t p0 = m->positions[m->triangles[3 * t]], p1 = m->positions[m->triangles[3 * t + 1]],
+                p2 = m->positions[m->triangles[3 * t + 2]];
+    skin_vec3_t e1 = skin_vec3_sub(p1, p0), e2 = skin_vec3_sub(p2, p0);
+    /* A 2D frame in the triangle's plane: x along e1, y perpendicular in the plane. */
+    double l1 = sqrt((double)skin_vec3_dot(e1, e1));
+    skin_vec3_t n = skin_vec3_cross(e1, e2);
+    double ln = sqrt((double)skin_vec3_dot(n, n));
+    if (!(l1 > 0.0) || !(ln > 0.0))
+        return INFINITY; /* degenerate: any UV jump passes (the chart alone decides, as before) */
+    double x1 = l1, x2 = (double)skin_vec3_dot(e2, e1) / l1, y2 = ln / l1; /* p1 = (x1, 0), p2 = (x2, y2) */
+    const skin_uv_t *uv = m->uvs + 3 * (size_t)t;
+    double du1 = uv[1].u - uv[0].u, dv1 = uv[1].v - uv[0].v, du2 = uv[2].u - uv[0].u, dv2 = uv[2].v - uv[0].v;
+    /* J = [dUV/dx dUV/dy]: from UV(p1) = J (x1, 0) and UV(p2) = J (x2, y2). */
+    double jux = du1 / x1, jvx = dv1 / x1, juy = (du2 - jux * x2) / y2, jvy = (dv2 - jvx * x2) / y2;
+    double frob = jux * jux + jvx * jvx + juy * juy + jvy * jvy, det = jux * jvy - jvx * juy;
+    double disc = fmax(0.0, frob * frob - 4.0 * det * det);
+    return (float)sqrt(0.5 * (frob + sqrt(disc)));
+}
+
+static skin_result_t build_stretch(skin_context_t *ctx, const char *name, const skin_mesh_t *mesh, uv_volume_host_t *h)
+{
+    h->stretch = malloc(sizeof *h->stretch * (size_t)(mesh->triangle_count ? mesh->triangle_count : 1));
+    if (!h->stretch)
+        return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory for the UV stretch", name);
+    for (uint32_t t = 0; t < mesh->triangle_count; ++t)
+        h->stretch[t] = triangle_stretch(mesh, t);
+    h->volume.stretch = h->stretch;
+    return SKIN_OK;
+}
+
 /* ---------------------------------------------------------------- boundaries */
 
 static skin_result_t attach_mesh(skin_context_t *ctx, RTCDevice device, RTCScene scene, const skin_mesh_t *mesh)
@@ -393,7 +429,7 @@ skin_result_t skin_uv_volume_create(skin_context_t *ctx, RTCDevice device, const
     skin_rgb_t ink_max;
     if ((r = pack_texture(ctx, name, coefficients, p->oxygenation, h, lo, hi)) != SKIN_OK ||
         (r = pack_ink(ctx, name, coefficients, p, h, &ink_max)) != SKIN_OK ||
-        (r = build_charts(ctx, name, outer, h)) != SKIN_OK ||
+        (r = build_charts(ctx, name, outer, h)) != SKIN_OK || (r = build_stretch(ctx, name, outer, h)) != SKIN_OK ||
         (r = build_boundaries(ctx, device, outer, inner, v)) != SKIN_OK) {
         skin_uv_volume_destroy(&v);
         return r;
@@ -435,6 +471,7 @@ void skin_uv_volume_destroy(skin_uv_volume_t **volume)
     free(h->texels);
     free(h->ink);
     free(h->chart);
+    free(h->stretch);
     free(h);
     *volume = NULL;
 }

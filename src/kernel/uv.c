@@ -154,6 +154,14 @@ static int skin_uv_cast(const skin_uv_volume_t *v, int layer, skin_vec3_t origin
     return 1;
 }
 
+/* UV lerp allowed on a chart (uv.h step 4): the UVs no farther apart than 4 s (a + b). */
+SKIN_DEVICE int skin_uv_continuous(const skin_uv_volume_t *v, const skin_uv_hit_t *a, const skin_uv_hit_t *b)
+{
+    float du = a->uv.u - b->uv.u, dv = a->uv.v - b->uv.v;
+    float reach = 4.0f * fmaxf(v->stretch[a->prim], v->stretch[b->prim]) * (a->dist + b->dist);
+    return du * du + dv * dv <= reach * reach;
+}
+
 /* ---------------------------------------------------------------- the lookup */
 
 void skin_uv_locate(const skin_uv_volume_t *v, int layer, skin_vec3_t p, skin_vec3_t d, skin_uv_locate_t *out)
@@ -172,7 +180,7 @@ void skin_uv_locate(const skin_uv_volume_t *v, int layer, skin_vec3_t p, skin_ve
     out->uv_b = has_b ? b.uv : (skin_uv_t){0.0f, 0.0f};
     out->same_chart = 0;
     if (has_a && has_b) {
-        out->same_chart = v->chart[a.prim] == v->chart[b.prim];
+        out->same_chart = v->chart[a.prim] == v->chart[b.prim] && skin_uv_continuous(v, &a, &b);
         if (out->same_chart) {
             out->uv = skin_uv_lerp(a.uv, a.dist, b.uv, b.dist);
             out->values = skin_uv_texture_sample(&v->texture, out->uv);
