@@ -184,6 +184,15 @@ static int fixture_make(sphere_fixture_t *f, double a, double b)
     return 1;
 }
 
+/* The lookup tests share one fixture (band 0.3 .. 0.9 mm), made once by main. */
+static sphere_fixture_t shared_fixture;
+static int shared_fixture_ok;
+
+static void make_shared_fixture(void)
+{
+    shared_fixture_ok = fixture_make(&shared_fixture, 0.3, 0.9);
+}
+
 static void fixture_destroy(sphere_fixture_t *f)
 {
     skin_uv_volume_destroy(&f->plain);
@@ -227,23 +236,21 @@ static void lookup_pair(const sphere_fixture_t *f, uint32_t t, double d_mm, skin
 
 static void test_ink_at_known_depths(void)
 {
-    sphere_fixture_t f;
-    if (!fixture_make(&f, 0.3, 0.9)) {
-        fixture_destroy(&f);
+    if (!SKIN_CHECK(shared_fixture_ok))
         return;
-    }
-    SKIN_CHECK_NEAR(f.ink->ink.depth_min * UNIT_MM, 0.3, 1e-6);
-    SKIN_CHECK_NEAR(f.ink->ink.depth_max * UNIT_MM, 0.9, 1e-6);
-    SKIN_CHECK_NEAR(f.ink->thickness * UNIT_MM, THICKNESS_MM, 1e-5); /* measured from the meshes */
+    const sphere_fixture_t *f = &shared_fixture;
+    SKIN_CHECK_NEAR(f->ink->ink.depth_min * UNIT_MM, 0.3, 1e-6);
+    SKIN_CHECK_NEAR(f->ink->ink.depth_max * UNIT_MM, 0.9, 1e-6);
+    SKIN_CHECK_NEAR(f->ink->thickness * UNIT_MM, THICKNESS_MM, 1e-5); /* measured from the meshes */
     /* Depths (mm) and whether ink applies: epidermis, above a, in [a, b], below b, below D. */
     static const double depth[] = {0.05, 0.2, 0.31, 0.5, 0.75, 0.89, 0.95, 1.5, 2.5};
     static const int inked[] = {0, 0, 1, 1, 1, 1, 0, 0, 0};
     int under = 0, off = 0, bad_under = 0, bad_off = 0, bad_depth = 0, bad_plain = 0;
     double worst_rel = 0.0;
-    for (uint32_t t = 0; t < f.outer.triangle_count; t += 7) {
+    for (uint32_t t = 0; t < f->outer.triangle_count; t += 7) {
         skin_vec3_t c, n;
         double u, v;
-        triangle_frame(&f.outer, t, &c, &n, &u, &v);
+        triangle_frame(&f->outer, t, &c, &n, &u, &v);
         int square = u > INK_U[0] + 0.02 && u < INK_U[1] - 0.02 && v > INK_V[0] + 0.03 && v < INK_V[1] - 0.03;
         int far = off_square(u, v, 0.02, 0.03) && v > 0.2 && v < 0.8;
         if (!square && !far)
@@ -252,7 +259,7 @@ static void test_ink_at_known_depths(void)
         for (size_t k = 0; k < sizeof depth / sizeof depth[0]; ++k) {
             skin_uv_locate_t at;
             skin_rgb_t sa_ink, sa_plain;
-            lookup_pair(&f, t, depth[k], &at, &sa_ink, &sa_plain);
+            lookup_pair(f, t, depth[k], &at, &sa_ink, &sa_plain);
             if (depth[k] >= THICKNESS_MM && depth[k] < 2.0 &&
                 !(at.hits == 1 && fabs(at.depth * UNIT_MM - depth[k]) < 1e-3))
                 bad_depth++;
@@ -279,25 +286,34 @@ static void test_ink_at_known_depths(void)
     SKIN_CHECK(bad_off == 0);
     SKIN_CHECK(bad_depth == 0);
     SKIN_CHECK(bad_plain == 0); /* ink is the only difference */
-    fixture_destroy(&f);
 }
 
 /* Random points, hashed directions: bounds hold, no ink where there must be none. */
 static void test_ink_random_points(void)
 {
-    sphere_fixture_t f;
-    if (!fixture_make(&f, 0.3, 0.9)) {
-        fixture_destroy(&f);
+    if (!SKIN_CHECK(shared_fixture_ok))
         return;
-    }
+    const sphere_fixture_t *f = &shared_fixture;
     skin_rng_t rng = skin_rng_make(7, 0, 0);
     int out_of_bounds = 0, ink_epidermis = 0, ink_deep = 0, ink_far = 0, band = 0, band_inked = 0, points = 0;
-    for (int i = 0; i < 20000; ++i) {
-        /* A direction uniform on the sphere, a depth 0 .. 3 mm (epidermis t, then dermis). */
-        double zc = 1.0 - 2.0 * skin_rng_uniform_double(&rng), phi = 2.0 * PI_D * skin_rng_uniform_double(&rng);
-        double rr = sqrt(fmax(0.0, 1.0 - zc * zc)), depth_mm = 3.0 * skin_rng_uniform_double(&rng);
-        double r = 1.0 - depth_mm / UNIT_MM;
-        skin_vec3_t p = skin_vec3((float)(r * rr * cos(phi)), (float)(r * rr * sin(phi)), (float)(r * zc));
+    for (int i = 0; i < 6000; ++i) {
+        /* 5000 points: a direction uniform on the sphere, a depth 0 .. 3 mm (epidermis t, then
+         * dermis); 1000 more inside the band well inside the square. */
+        double theta, phi, depth_mm;
+        if (i < 5000) {
+            theta = acos(1.0 - 2.0 * skin_rng_uniform_double(&rng));
+            phi = 2.0 * PI_D * skin_rng_uniform_double(&rng);
+            depth_mm = 3.0 * skin_rng_uniform_double(&rng);
+        } else {
+            double su = INK_U[0] + 0.04 + (INK_U[1] - INK_U[0] - 0.08) * skin_rng_uniform_double(&rng);
+            double sv = INK_V[0] + 0.08 + (INK_V[1] - INK_V[0] - 0.16) * skin_rng_uniform_double(&rng);
+            theta = PI_D * (1.0 - sv);
+            phi = 2.0 * PI_D * su;
+            depth_mm = 0.4 + 0.4 * skin_rng_uniform_double(&rng);
+        }
+        double r = 1.0 - depth_mm / UNIT_MM; /* the mesh's parametrisation: u = phi / 2 pi, v = 1 - theta / pi */
+        skin_vec3_t p = skin_vec3((float)(r * sin(theta) * sin(phi)), (float)(r * cos(theta)),
+                                  (float)(-r * sin(theta) * cos(phi)));
         double u, v;
         sphere_uv(p, &u, &v);
         /* Within 0.05 mm of the inner surface (its triangles sag 0.04 mm) the layer is ambiguous. */
@@ -307,11 +323,11 @@ static void test_ink_random_points(void)
         points++;
         skin_rgb_t sa, ss;
         skin_uv_locate_t at;
-        skin_uv_locate(f.ink, layer, p, skin_uv_direction(p, layer), &at);
-        skin_uv_mix(f.ink, layer, &at, &sa, &ss);
+        skin_uv_locate(f->ink, layer, p, skin_uv_direction(p, layer), &at);
+        skin_uv_mix(f->ink, layer, &at, &sa, &ss);
         skin_rgb_t sa2, ss2;
-        skin_uv_coefficients(f.ink, layer, p, &sa2, &ss2); /* the medium's entry point: the same */
-        const skin_uv_bounds_t *bd = &f.ink->bounds[layer];
+        skin_uv_coefficients(f->ink, layer, p, &sa2, &ss2); /* the medium's entry point: the same */
+        const skin_uv_bounds_t *bd = &f->ink->bounds[layer];
         double ink = at.ink.v[0] + at.ink.v[1] + at.ink.v[2];
         for (int c = 0; c < 3; ++c) {
             float st = sa.v[c] + ss.v[c];
@@ -337,13 +353,12 @@ static void test_ink_random_points(void)
               points, band_inked, band, band ? 100.0 * band_inked / band : 0.0, ink_epidermis, ink_deep, ink_far);
     SKIN_CHECK(out_of_bounds == 0);
     SKIN_CHECK(ink_epidermis == 0 && ink_deep == 0 && ink_far == 0);
-    SKIN_CHECK(band >= 100);
+    SKIN_CHECK(band >= 1000);
     SKIN_CHECK(band_inked >= 0.8 * band); /* the curvature's spread of read depths loses a few */
     /* The dermis majorant carries the ink: above the plain volume's by the largest μa. */
     for (int c = 0; c < 3; ++c)
-        SKIN_CHECK_REL(f.ink->bounds[SKIN_UV_DERMIS].sigma_maj.v[c] - f.plain->bounds[SKIN_UV_DERMIS].sigma_maj.v[c],
+        SKIN_CHECK_REL(f->ink->bounds[SKIN_UV_DERMIS].sigma_maj.v[c] - f->plain->bounds[SKIN_UV_DERMIS].sigma_maj.v[c],
                        INK_MUA[c] * UNIT_MM, 1e-4);
-    fixture_destroy(&f);
 }
 
 /*
@@ -355,18 +370,16 @@ static void test_ink_random_points(void)
  */
 static void test_chart_wrap(void)
 {
-    sphere_fixture_t f;
-    if (!fixture_make(&f, 0.3, 0.9)) {
-        fixture_destroy(&f);
+    if (!SKIN_CHECK(shared_fixture_ok))
         return;
-    }
+    const sphere_fixture_t *f = &shared_fixture;
     static const double at_u[2] = {0.99, 0.5};
     for (int k = 0; k < 2; ++k) {
         double ph = 2.0 * PI_D * at_u[k], r = 1.0 - 0.6 / UNIT_MM;
         skin_vec3_t p = skin_vec3((float)(r * sin(ph)), 0.0f, (float)(-r * cos(ph)));
         skin_vec3_t east = skin_vec3((float)cos(ph), 0.0f, (float)sin(ph));
         skin_uv_locate_t at;
-        skin_uv_locate(f.ink, SKIN_UV_DERMIS, p, east, &at);
+        skin_uv_locate(f->ink, SKIN_UV_DERMIS, p, east, &at);
         SKIN_NOTE("u %.2f: hits %d, A u %.4f, B u %.4f, same chart %d, u read %.4f", at_u[k], at.hits, at.uv_a.u,
                   at.uv_b.u, at.same_chart, at.uv.u);
         SKIN_CHECK(at.hits == 3);
@@ -374,7 +387,6 @@ static void test_chart_wrap(void)
         if (k == 1)
             SKIN_CHECK_NEAR(at.uv.u, 0.5, 2e-3);
     }
-    fixture_destroy(&f);
 }
 
 /* ---------------------------------------------------------------- bad input */
@@ -421,28 +433,26 @@ static skin_result_t try_build(const sphere_fixture_t *f, const texture_spec_t *
 
 static void test_ink_bad_input(void)
 {
-    sphere_fixture_t f;
-    if (!fixture_make(&f, 0.3, 0.9)) {
-        fixture_destroy(&f);
+    if (!SKIN_CHECK(shared_fixture_ok))
         return;
-    }
+    const sphere_fixture_t *f = &shared_fixture;
     char msg[1024], err[4096];
     skin_uv_volume_t *v = NULL;
     static const double bands[3][2] = {{0.5, 2.5}, {0.9, 0.3}, {-0.1, 0.5}}; /* deeper than D, a > b, a < 0 */
     for (int k = 0; k < 3; ++k) {
         texture_spec_t s = {1, bands[k][0], bands[k][1], 0, 0};
-        SKIN_CHECK(try_build(&f, &s, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_INPUT);
+        SKIN_CHECK(try_build(f, &s, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_INPUT);
         SKIN_CHECK(v == NULL && strstr(msg, "tex.exr: ink depth band") && !strchr(msg, '\n'));
     }
-    SKIN_NOTE("a band too deep: %s", msg);
+    SKIN_NOTE("last bad band: %s", msg);
     texture_spec_t two = {2, 0.3, 0.9, 0, 0}, negative = {1, 0.3, 0.9, 0, 1};
-    SKIN_CHECK(try_build(&f, &two, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_INPUT);
+    SKIN_CHECK(try_build(f, &two, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_INPUT);
     SKIN_CHECK(v == NULL && strstr(msg, "tex.exr") && strstr(msg, "ink_b"));
-    SKIN_CHECK(try_build(&f, &negative, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_INPUT);
+    SKIN_CHECK(try_build(f, &negative, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_INPUT);
     SKIN_CHECK(v == NULL && strstr(msg, "tex.exr") && strstr(msg, "ink_g"));
     /* No band attributes: edit.h's defaults, with a note. */
     texture_spec_t none = {1, -2.0, 0.0, 0, 0};
-    if (SKIN_CHECK(try_build(&f, &none, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_OK)) {
+    if (SKIN_CHECK(try_build(f, &none, NAN, &v, msg, sizeof msg, err, sizeof err) == SKIN_OK)) {
         SKIN_CHECK_NEAR(v->ink.depth_min * UNIT_MM, 0.3, 1e-6);
         SKIN_CHECK_NEAR(v->ink.depth_max * UNIT_MM, 0.9, 1e-6);
         SKIN_CHECK(strstr(err, "tex.exr") && strstr(err, "0.3..0.9 mm"));
@@ -450,7 +460,7 @@ static void test_ink_bad_input(void)
     skin_uv_volume_destroy(&v);
     /* A thickness channel with ink: one note that the constant t (here given) is used. */
     texture_spec_t thick = {1, 0.3, 0.9, 1, 0};
-    if (SKIN_CHECK(try_build(&f, &thick, 0.1, &v, msg, sizeof msg, err, sizeof err) == SKIN_OK)) {
+    if (SKIN_CHECK(try_build(f, &thick, 0.1, &v, msg, sizeof msg, err, sizeof err) == SKIN_OK)) {
         SKIN_CHECK_NEAR(v->thickness * UNIT_MM, 0.1, 1e-6);
         SKIN_CHECK(strstr(err, "'thickness'") && strstr(err, "ink"));
         const char *first = strstr(err, "thickness' channel");
@@ -460,9 +470,8 @@ static void test_ink_bad_input(void)
     skin_uv_volume_destroy(&v);
     /* A thickness that is neither positive nor NaN (measure) is refused. */
     texture_spec_t ok = {1, 0.3, 0.9, 0, 0};
-    SKIN_CHECK(try_build(&f, &ok, -1.0, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_VALUE);
+    SKIN_CHECK(try_build(f, &ok, -1.0, &v, msg, sizeof msg, err, sizeof err) == SKIN_ERR_BAD_VALUE);
     SKIN_CHECK(v == NULL && strstr(msg, "tex.exr"));
-    fixture_destroy(&f);
 }
 
 /* ---------------------------------------------------------------- renders */
@@ -554,14 +563,14 @@ static void block_sum(const skin_film_t *f, int bx, int by, int c, double *sum, 
 
 /*
  * uv vs voxel over the square, relative: the plain modes differ by up to 2 % per block
- * (test_uv's bound at 0.2 mm voxels; here 0.5 mm voxels, a coarser trilinear sdf for the
- * 0.1 mm epidermis), and the ink band differs: uv reads depth from the tangent plane of the
+ * (test_uv's bound), and the ink band differs: uv reads depth from the tangent plane of the
  * hit, which on this 40 mm sphere reads about 9 % deep at 0.5 mm (uv.h), so its band sits a
  * little shallower and thinner (less ink, brighter), while voxel mode's trilinear sdf and ink
- * grids soften the band's edges over a voxel (0.5 mm, most of the 0.78 mm band). 6 % bounds
- * the two modes' known difference.
+ * grids soften the band's edges over a voxel (0.5 mm of the 0.78 mm band). Measured at 128
+ * spp: uv / voxel = 1.007, 1.002, 1.006 (± 0.011, 0.011, 0.014) in R, G, B. 3 % bounds the
+ * two modes' known difference; at the test's 16 spp 4σ (about 12 %) dominates.
  */
-#define UV_VOXEL_INK_TOLERANCE 0.06
+#define UV_VOXEL_INK_TOLERANCE 0.03
 
 static void test_ink_renders(void)
 {
@@ -664,10 +673,12 @@ static void remove_fixtures(void)
 
 int main(void)
 {
+    SKIN_RUN(make_shared_fixture);
     SKIN_RUN(test_ink_at_known_depths);
     SKIN_RUN(test_ink_random_points);
     SKIN_RUN(test_chart_wrap);
     SKIN_RUN(test_ink_bad_input);
+    fixture_destroy(&shared_fixture);
     SKIN_RUN(test_ink_renders);
     remove_fixtures();
     return skin_test_finish();
