@@ -233,6 +233,7 @@ static skin_result_t build_uv_media(skin_context_t *ctx, skin_render_t *r, const
     skin_uv_params_t up = skin_uv_params_default();
     up.unit_mm = scene->unit_mm;
     up.dermis_depth_mm = o->dermis_depth_mm;
+    up.thickness_mm = o->thickness_mm;
     up.oxygenation = o->oxygenation;
     up.g = o->g;
     res = skin_uv_volume_create(ctx, r->device, o->coefficients, outer, inner, &texture, &up, &r->uv_volumes[i]);
