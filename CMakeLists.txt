@@ -232,6 +232,13 @@ target_include_directories(skin_edit PUBLIC include)
 target_link_libraries(skin_edit PUBLIC skin_io skin_host)
 # --- edit (end)
 
+# --- grid edit (begin)
+# The edits of skin_edit applied to voxelize's grids (`skinvdb edit head.vdb`), through the
+# OpenVDB adapter of skin_voxelize; the per-value rules come from skin_edit.
+target_sources(skin_voxelize PRIVATE voxelize/grid_edit.c)
+target_link_libraries(skin_voxelize PUBLIC skin_edit)
+# --- grid edit (end)
+
 # --- uv medium (begin)
 # The uv medium (SPEC §5.2): the kernel half, src/kernel/uv.c (hashed direction, Embree casts
 # to the layer boundaries, the Eq. 8 lerp, texture lookup), is in skin_kernel, which now

@@ -606,6 +606,171 @@ extern "C" void skin_vdb_set_destroy(skin_vdb_set_t **set)
     }
 }
 
+/* ---------------------------------------------------------------- reading a set back */
+
+extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path, const char *const *order,
+                                           int order_count, skin_vdb_set_t **out, int *as_half)
+{
+    *out = nullptr;
+    if (as_half)
+        *as_half = 0;
+    skin_vdb_set *set = nullptr;
+    try {
+        openvdb::initialize();
+        if (!std::ifstream(path, std::ios::binary))
+            return skin_error(ctx, SKIN_ERR_NOT_FOUND, "%s: no such file", path);
+        openvdb::io::File file(path);
+        file.open(false);
+        openvdb::MetaMap::Ptr meta = file.getMetadata();
+        openvdb::GridPtrVecPtr grids = file.getGrids();
+        file.close();
+        if (grids->empty())
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: holds no grids", path);
+        set = new skin_vdb_set;
+        set->meta = *meta;
+        for (const openvdb::GridBase::Ptr &base : *grids) {
+            FloatGrid::Ptr grid = openvdb::gridPtrCast<FloatGrid>(base);
+            if (!grid || base->getName().empty()) {
+                skin_result_t rc = skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: grid '%s' is a %s grid; skinvdb edits float grids",
+                                              path, base->getName().c_str(), base->valueType().c_str());
+                delete set;
+                return rc;
+            }
+            if (grid->tree().hasActiveTiles())
+                grid->tree().voxelizeActiveTiles();
+            set->grids.push_back(grid);
+            set->nvdb_bytes.push_back(0);
+        }
+        auto rank = [&](const FloatGrid::Ptr &g) {
+            for (int i = 0; i < order_count; ++i)
+                if (g->getName() == order[i])
+                    return i;
+            return order_count;
+        };
+        std::stable_sort(set->grids.begin(), set->grids.end(),
+                         [&](const FloatGrid::Ptr &a, const FloatGrid::Ptr &b) { return rank(a) < rank(b); });
+        if (as_half)
+            *as_half = set->grids.front()->saveFloatAsHalf() ? 1 : 0;
+        *out = set;
+        return SKIN_OK;
+    } catch (const std::bad_alloc &) {
+        delete set;
+        return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", path);
+    } catch (const std::exception &e) {
+        delete set;
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %s", path, one_line(e.what()).c_str());
+    } catch (...) {
+        delete set;
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: not a readable OpenVDB file", path);
+    }
+}
+
+extern "C" int skin_vdb_set_find(const skin_vdb_set_t *set, const char *name)
+{
+    for (size_t i = 0; i < set->grids.size(); ++i)
+        if (set->grids[i]->getName() == name)
+            return int(i);
+    return -1;
+}
+
+extern "C" void skin_vdb_set_get_values(const skin_vdb_set_t *set, int index, int32_t *ijk, float *values)
+{
+    const FloatTree &tree = set->grids[size_t(index)]->tree();
+    uint64_t n = 0;
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf)
+        for (auto v = leaf->cbeginValueOn(); v; ++v, ++n) {
+            values[n] = *v;
+            if (ijk) {
+                const Coord c = v.getCoord();
+                ijk[3 * n] = c.x();
+                ijk[3 * n + 1] = c.y();
+                ijk[3 * n + 2] = c.z();
+            }
+        }
+}
+
+extern "C" skin_result_t skin_vdb_set_put_values(skin_context_t *ctx, skin_vdb_set_t *set, int index,
+                                                 const float *values, float background)
+{
+    FloatGrid &grid = *set->grids[size_t(index)];
+    try {
+        FloatTree &tree = grid.tree();
+        uint64_t n = 0;
+        for (auto leaf = tree.beginLeaf(); leaf; ++leaf)
+            for (auto v = leaf->beginValueOn(); v; ++v, ++n)
+                v.setValue(values[n]);
+        const float old = tree.background();
+        for (auto v = tree.beginValueOff(); v; ++v)
+            if (*v == old)
+                v.setValue(background);
+        tree.root().setBackground(background, false);
+        return SKIN_OK;
+    }
+    SKIN_VDB_CATCH(ctx, SKIN_ERR_RUNTIME, grid.getName().c_str())
+}
+
+extern "C" skin_result_t skin_vdb_set_add_constant(skin_context_t *ctx, skin_vdb_set_t *set, const char *name,
+                                                   int like, float value)
+{
+    try {
+        const FloatGrid &model = *set->grids[size_t(like)];
+        FloatGrid::Ptr grid = FloatGrid::create(value);
+        grid->setName(name);
+        grid->setTransform(model.transform().copy());
+        grid->setGridClass(openvdb::GRID_UNKNOWN);
+        grid->tree().topologyUnion(model.tree());
+        for (auto leaf = grid->tree().beginLeaf(); leaf; ++leaf)
+            for (auto v = leaf->beginValueOn(); v; ++v)
+                v.setValue(value);
+        set->grids.push_back(grid);
+        set->nvdb_bytes.push_back(0);
+        return SKIN_OK;
+    }
+    SKIN_VDB_CATCH(ctx, SKIN_ERR_RUNTIME, name)
+}
+
+extern "C" int skin_vdb_set_meta_get_double(const skin_vdb_set_t *set, const char *key, double *value)
+{
+    openvdb::Metadata::ConstPtr m = set->meta[key];
+    if (const auto *d = dynamic_cast<const openvdb::DoubleMetadata *>(m.get())) {
+        *value = d->value();
+        return 1;
+    }
+    if (const auto *f = dynamic_cast<const openvdb::FloatMetadata *>(m.get())) {
+        *value = double(f->value());
+        return 1;
+    }
+    return 0;
+}
+
+extern "C" int skin_vdb_set_meta_get_string(const skin_vdb_set_t *set, const char *key, char *buf, size_t size)
+{
+    openvdb::Metadata::ConstPtr m = set->meta[key];
+    const auto *s = dynamic_cast<const openvdb::StringMetadata *>(m.get());
+    if (!s)
+        return 0;
+    std::snprintf(buf, size, "%s", s->value().c_str());
+    return 1;
+}
+
+extern "C" void skin_vdb_set_meta_remove(skin_vdb_set_t *set, const char *key)
+{
+    set->meta.removeMeta(key);
+    for (const FloatGrid::Ptr &g : set->grids)
+        g->removeMeta(key);
+}
+
+extern "C" void skin_vdb_set_meta_each(const skin_vdb_set_t *set, skin_vdb_meta_visit_fn visit, void *user)
+{
+    for (auto it = set->meta.beginMeta(); it != set->meta.endMeta(); ++it) {
+        double number = 0.0;
+        if (skin_vdb_set_meta_get_double(set, it->first.c_str(), &number))
+            visit(it->first.c_str(), &number, nullptr, user);
+        else if (const auto *s = dynamic_cast<const openvdb::StringMetadata *>(it->second.get()))
+            visit(it->first.c_str(), nullptr, s->value().c_str(), user);
+    }
+}
+
 /* ---------------------------------------------------------------- describe */
 
 namespace {

@@ -28,7 +28,7 @@
  * operations poll ctx->interrupted and return SKIN_ERR_INTERRUPTED. Progress: building a
  * band adds OpenVDB's percentages (up to 100 units) to ctx->progress.
  *
- * Ownership: _create/_build hand out an object the caller frees with _destroy(&p), which
+ * Ownership: _create/_build/_read hand out an object the caller frees with _destroy(&p), which
  * accepts NULL and nulls the handle. A set shares (does not copy) the sdf grid of a band,
  * so a band may be destroyed after it was added.
  */
@@ -134,6 +134,57 @@ skin_result_t skin_vdb_set_write_vdb(skin_context_t *ctx, const skin_vdb_set_t *
 skin_result_t skin_vdb_set_write_nvdb(skin_context_t *ctx, skin_vdb_set_t *set, const char *path);
 
 void skin_vdb_set_destroy(skin_vdb_set_t **set);
+
+/* ---------------------------------------------------------------- reading a set back */
+/*
+ * A set can also come from a .vdb file, to edit its values in C (skin/grid_edit.h) and
+ * write it again. A read grid's voxel order is its own leaf order, then voxel order in
+ * each leaf (active tiles are voxelized on reading); values exchanged with C use it.
+ */
+
+/*
+ * Read every grid of the OpenVDB file at `path` into a new set: the file's metadata
+ * becomes the set's, *as_half (may be NULL) tells whether the file stored its floats as
+ * half. Grids named in order[0..order_count) come first, in that order, the others after
+ * by name (OpenVDB hands grids back sorted by name, not in file order). Every grid must
+ * be a float grid with a name. Errors: SKIN_ERR_NOT_FOUND, SKIN_ERR_BAD_INPUT ("<path>:
+ * <what>": not an OpenVDB file, a truncated one, a grid of another type), SKIN_ERR_NOMEM.
+ */
+skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path, const char *const *order, int order_count,
+                                skin_vdb_set_t **set, int *as_half);
+
+/* Index of the first grid called `name`, or -1. */
+int skin_vdb_set_find(const skin_vdb_set_t *set, const char *name);
+
+/* Copy out grid `index`'s active values (values[n], n its active voxel count) and, when
+ * ijk is not NULL, their index coordinates (ijk[3 n]), in the grid's voxel order. */
+void skin_vdb_set_get_values(const skin_vdb_set_t *set, int index, int32_t *ijk, float *values);
+
+/*
+ * Replace grid `index`'s active values (same order and count as skin_vdb_set_get_values)
+ * and its background: every inactive value equal to the old background (tiles, voxels
+ * in leaves) follows it, so every lookup outside the active voxels reads `background`.
+ */
+skin_result_t skin_vdb_set_put_values(skin_context_t *ctx, skin_vdb_set_t *set, int index, const float *values,
+                                      float background);
+
+/* Add float grid `name` with the active topology and transform of grid `like`, every
+ * value (active voxels and background) `value`. */
+skin_result_t skin_vdb_set_add_constant(skin_context_t *ctx, skin_vdb_set_t *set, const char *name, int like,
+                                        float value);
+
+/* A metadata value of the set: non-zero when `key` holds a number (*value) / a string
+ * (copied into buf, truncated to size). */
+int skin_vdb_set_meta_get_double(const skin_vdb_set_t *set, const char *key, double *value);
+int skin_vdb_set_meta_get_string(const skin_vdb_set_t *set, const char *key, char *buf, size_t size);
+
+/* Remove `key` from the set's metadata and from every grid's (absent: nothing happens). */
+void skin_vdb_set_meta_remove(skin_vdb_set_t *set, const char *key);
+
+/* Every metadata key of the set whose value is a number or a string, in key order:
+ * calls visit(key, number (NULL for a string), string (NULL for a number), user). */
+typedef void (*skin_vdb_meta_visit_fn)(const char *key, const double *number, const char *string, void *user);
+void skin_vdb_set_meta_each(const skin_vdb_set_t *set, skin_vdb_meta_visit_fn visit, void *user);
 
 /*
  * Describe the OpenVDB file at `path` into `desc` (overwritten; zeroed on failure):

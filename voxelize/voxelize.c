@@ -48,6 +48,7 @@
 #include "skin/mesh.h"
 #include "skin/progress.h"
 #include "voxelize/vdb_adapter.h"
+#include "voxelize/voxelize_outputs.h"
 
 #define VOXELIZE_BLOCK 16384 /* voxels per sampling task (one progress step) */
 
@@ -584,8 +585,8 @@ static uint64_t file_bytes(const char *path)
 static skin_result_t write_sidecar(skin_context_t *ctx, const voxelize_run_t *run, const char *path)
 {
     const skin_voxelize_summary_t *s = run->sum;
-    json_t *o = json_object(), *grids = json_object();
-    json_object_set_new(o, "format", json_string("skinvdb nvdb sidecar"));
+    json_t *o = json_object();
+    json_object_set_new(o, "format", json_string(SKIN_VOXELIZE_SIDECAR_FORMAT));
     json_object_set_new(o, "skinvdb_version", json_string(SKIN_VERSION));
     json_object_set_new(o, "units", json_string("scene units"));
     json_object_set_new(o, "unit_mm", json_real(s->unit_mm));
@@ -605,16 +606,23 @@ static skin_result_t write_sidecar(skin_context_t *ctx, const voxelize_run_t *ru
     json_object_set_new(o, "repaired", json_boolean(s->repaired));
     json_object_set_new(o, "sdf_background_outside", json_real(s->sdf_background[0]));
     json_object_set_new(o, "sdf_background_inside", json_real(s->sdf_background[1]));
-    for (int i = 0; i < s->grid_count; ++i) {
-        const skin_voxelize_grid_summary_t *g = &s->grids[i];
+    return skin_voxelize_sidecar_write(ctx, o, s->grids, s->grid_count, s->unit_mm, path);
+}
+
+skin_result_t skin_voxelize_sidecar_write(skin_context_t *ctx, json_t *o, const skin_voxelize_grid_summary_t *grids,
+                                          int count, double unit_mm, const char *path)
+{
+    json_t *figures = json_object();
+    for (int i = 0; i < count; ++i) {
+        const skin_voxelize_grid_summary_t *g = &grids[i];
         json_t *j = json_object();
         json_object_set_new(j, "voxel_mm", json_real(g->voxel_mm));
-        json_object_set_new(j, "voxel_size", json_real(g->voxel_mm / s->unit_mm));
+        json_object_set_new(j, "voxel_size", json_real(g->voxel_mm / unit_mm));
         json_object_set_new(j, "active_voxels", json_integer((json_int_t)g->active_voxels));
         json_object_set_new(j, "background", json_real(g->background));
-        json_object_set_new(grids, g->name, j);
+        json_object_set_new(figures, g->name, j);
     }
-    json_object_set_new(o, "grids", grids);
+    json_object_set_new(o, "grids", figures);
     int bad = json_dump_file(o, path, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
     json_decref(o);
     if (bad)
@@ -622,16 +630,16 @@ static skin_result_t write_sidecar(skin_context_t *ctx, const voxelize_run_t *ru
     return SKIN_OK;
 }
 
-static void collect_grid_stats(voxelize_run_t *run)
+int skin_voxelize_grid_summaries(const skin_vdb_set_t *set, double unit_mm, skin_voxelize_grid_summary_t *grids)
 {
-    skin_voxelize_summary_t *s = run->sum;
-    s->grid_count = skin_vdb_set_grid_count(run->set);
-    for (int i = 0; i < s->grid_count && i < SKIN_VOXELIZE_MAX_GRIDS; ++i) {
+    int count = skin_vdb_set_grid_count(set);
+    count = count < SKIN_VOXELIZE_MAX_GRIDS ? count : SKIN_VOXELIZE_MAX_GRIDS;
+    for (int i = 0; i < count; ++i) {
         skin_vdb_grid_stats_t st;
-        skin_vdb_set_grid_stats(run->set, i, &st);
-        skin_voxelize_grid_summary_t *g = &s->grids[i];
+        skin_vdb_set_grid_stats(set, i, &st);
+        skin_voxelize_grid_summary_t *g = &grids[i];
         snprintf(g->name, sizeof g->name, "%s", st.name);
-        g->voxel_mm = st.voxel_size * s->unit_mm;
+        g->voxel_mm = st.voxel_size * unit_mm;
         g->active_voxels = st.active_voxels;
         g->vdb_bytes = st.vdb_bytes;
         g->nvdb_bytes = st.nvdb_bytes;
@@ -639,12 +647,16 @@ static void collect_grid_stats(voxelize_run_t *run)
         g->value_min = st.value_min;
         g->value_max = st.value_max;
     }
+    return count;
 }
 
-/* Rename all three temporaries; on a failure part-way, remove what was already renamed. */
-static skin_result_t commit_outputs(skin_context_t *ctx, voxelize_run_t *run)
+static void collect_grid_stats(voxelize_run_t *run)
 {
-    skin_atomic_file_t *files[3] = {&run->out_vdb, &run->out_nvdb, &run->out_json};
+    run->sum->grid_count = skin_voxelize_grid_summaries(run->set, run->sum->unit_mm, run->sum->grids);
+}
+
+skin_result_t skin_voxelize_commit_outputs(skin_context_t *ctx, skin_atomic_file_t *const files[3])
+{
     for (int i = 0; i < 3; ++i) {
         skin_result_t rc = skin_atomic_commit(ctx, files[i]);
         if (rc != SKIN_OK) {
@@ -654,6 +666,13 @@ static skin_result_t commit_outputs(skin_context_t *ctx, voxelize_run_t *run)
         }
     }
     return SKIN_OK;
+}
+
+/* Rename all three temporaries; on a failure part-way, remove what was already renamed. */
+static skin_result_t commit_outputs(skin_context_t *ctx, voxelize_run_t *run)
+{
+    skin_atomic_file_t *const files[3] = {&run->out_vdb, &run->out_nvdb, &run->out_json};
+    return skin_voxelize_commit_outputs(ctx, files);
 }
 
 /* ---------------------------------------------------------------- the run */

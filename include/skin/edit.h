@@ -187,6 +187,28 @@ skin_result_t skin_edit_tattoo(skin_context_t *ctx, skin_image_t *img, const ski
                                const char *ink_label, const skin_edit_tattoo_t *params, int *resampled,
                                skin_edit_stats_t *stats);
 
+/* ---------------------------------------------------------------- one value */
+/* The per-value rules of the edits above, shared with the grid edits (skin/grid_edit.h),
+ * so a texel and a voxel change by the same arithmetic: double, stored as float, the plain
+ * formula at full weight. `clamped` (may be NULL) is set to 1 when the result was clamped
+ * at 1, left alone otherwise. */
+
+/* Tanning: min(1, v · factor). */
+float skin_edit_value_tan(float v, double factor, int *clamped);
+
+/* Flushing at mask weight w ∈ (0, 1]: min(1, v · (1 + w (factor - 1))), v · factor at w = 1. */
+float skin_edit_value_flush(float v, double factor, double w, int *clamped);
+
+/* Oxygenation at mask weight w ∈ (0, 1]: (1 - w) v + w gamma, gamma itself at w = 1. */
+float skin_edit_value_oxygenation(float v, double gamma, double w);
+
+/* Parameter checks of the edits, SKIN_ERR_BAD_VALUE naming `option`: a factor in
+ * [0, SKIN_EDIT_FACTOR_MAX], γ in [0, 1], a thickness in [SKIN_EDIT_THICKNESS_MIN_MM,
+ * SKIN_EDIT_THICKNESS_MAX_MM] mm. */
+skin_result_t skin_edit_check_factor(skin_context_t *ctx, const char *option, double factor);
+skin_result_t skin_edit_check_oxygenation(skin_context_t *ctx, const char *option, double gamma);
+skin_result_t skin_edit_check_thickness(skin_context_t *ctx, const char *option, double thickness_mm);
+
 /* ---------------------------------------------------------------- helpers */
 
 /*

@@ -1,10 +1,15 @@
 /*
- * cmd_edit.c — `skinvdb edit`: biological edits of a coefficient texture (skin/edit.h).
+ * cmd_edit.c — `skinvdb edit`: biological edits of a coefficient texture (skin/edit.h)
+ * or of voxelize's grids (skin/grid_edit.h).
  *
  * Reads coef.exr, checks it, loads every mask and map first (so a bad file fails before
  * any work), applies the requested edits in the fixed order of edit.h (thickness, tan,
  * freckles, vitiligo, flush, oxygenation, tattoo), records them in the `skinvdb_edits`
  * attribute and writes the result atomically as a float EXR.
+ *
+ * A grid file (.vdb or .nvdb by name, or an OpenVDB / NanoVDB file by its magic number)
+ * takes the edits that need no UV space (thickness, tan, flush, oxygenation) through
+ * skin_grid_edit_run; the others are refused before anything is read.
  */
 #include <math.h>
 #include <stdio.h>
@@ -13,6 +18,8 @@
 
 #include "cli/cli.h"
 #include "skin/edit.h"
+#include "skin/grid_edit.h"
+#include "skin/grid_file.h"
 #include "skin/image.h"
 
 typedef struct edit_args {
@@ -122,12 +129,7 @@ static skin_result_t parse_args(skin_cli_t *cli, int argc, char **argv, edit_arg
     if (rc == SKIN_OK && npos != 1)
         rc = skin_error(&cli->ctx, SKIN_ERR_USAGE, "edit: expected one coefficient texture (see 'skinvdb help edit')");
     if (rc == SKIN_OK && !a->output)
-        rc = skin_error(&cli->ctx, SKIN_ERR_USAGE, "-o: required (the .exr to write)");
-    if (rc == SKIN_OK) {
-        size_t len = strlen(a->output);
-        if (len < 4 || strcmp(a->output + len - 4, ".exr") != 0)
-            rc = skin_error(&cli->ctx, SKIN_ERR_USAGE, "%s: the output must be an .exr", a->output);
-    }
+        rc = skin_error(&cli->ctx, SKIN_ERR_USAGE, "-o: required (the .exr or .vdb to write)");
     if (rc == SKIN_OK && a->ink_depth)
         rc = parse_band(&cli->ctx, a->ink_depth, &a->ink.depth_min_mm, &a->ink.depth_max_mm);
     if (rc == SKIN_OK)
@@ -135,6 +137,47 @@ static skin_result_t parse_args(skin_cli_t *cli, int argc, char **argv, edit_arg
     a->input = positional[0];
     a->ink.density = a->ink_density;
     return rc;
+}
+
+static int ends_with(const char *s, const char *tail)
+{
+    size_t n = strlen(s), m = strlen(tail);
+    return n >= m && strcmp(s + n - m, tail) == 0;
+}
+
+/* A grid file: named .vdb / .nvdb, or one by its magic number. */
+static int is_grid_input(const char *path)
+{
+    skin_grid_format_t f = skin_grid_file_sniff(path);
+    return ends_with(path, ".vdb") || ends_with(path, ".nvdb") || f == SKIN_GRID_FORMAT_VDB ||
+           f == SKIN_GRID_FORMAT_NVDB;
+}
+
+/* The output's kind follows the input's; on grids, the edits that need UV space are refused. */
+static skin_result_t check_mode(skin_context_t *ctx, const edit_args_t *a, int grid)
+{
+    if (!grid)
+        return ends_with(a->output, ".exr") && strlen(a->output) > 4
+                   ? SKIN_OK
+                   : skin_error(ctx, SKIN_ERR_USAGE, "%s: the output must be an .exr", a->output);
+    struct {
+        int given;
+        const char *option;
+    } uv_only[] = {
+        {a->has_freckles, "--freckles"},       {a->vitiligo != NULL, "--vitiligo"},
+        {a->tattoo != NULL, "--tattoo"},       {a->thickness_map != NULL, "--thickness-map"},
+        {a->flush_mask != NULL, "--flush-mask"}, {a->oxygenation_mask != NULL, "--oxygenation-mask"},
+        {a->freckles_mask != NULL, "--freckles-mask"},
+    };
+    for (size_t i = 0; i < sizeof uv_only / sizeof uv_only[0]; ++i)
+        if (uv_only[i].given)
+            return skin_error(ctx, SKIN_ERR_USAGE,
+                              "%s: %s needs a coefficient texture (edit coef.exr and re-run voxelize)", a->input,
+                              uv_only[i].option);
+    if (!ends_with(a->output, ".vdb"))
+        return skin_error(ctx, SKIN_ERR_USAGE,
+                          "%s: a grid edit writes a .vdb (its .nvdb and .nvdb.json beside it), not this", a->output);
+    return SKIN_OK;
 }
 
 /* The images an edit run reads besides the texture, loaded before any edit. */
@@ -306,12 +349,103 @@ static void print_summary(const edit_args_t *a, const skin_image_t *coef, const 
     }
 }
 
+/* ---------------------------------------------------------------- grids */
+
+static json_t *grid_edit_json(const edit_args_t *a, const skin_grid_edit_summary_t *s)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "input", json_string(a->input));
+    json_object_set_new(o, "output", json_string(s->vdb_path));
+    json_object_set_new(o, "nvdb", json_string(s->nvdb_path));
+    json_object_set_new(o, "sidecar", json_string(s->sidecar_path));
+    json_object_set_new(o, "sidecar_from_input", json_boolean(s->sidecar_from_input));
+    json_t *edits = json_array();
+    for (int i = 0; i < s->edit_count; ++i) {
+        const skin_grid_edit_report_t *r = &s->edits[i];
+        const char *key = !strcmp(r->edit, "thickness") ? "thickness_mm"
+                          : !strcmp(r->edit, "oxygenation") ? "oxygenation"
+                                                            : "factor";
+        json_t *e = json_object();
+        json_object_set_new(e, "edit", json_string(r->edit));
+        json_object_set_new(e, "grid", json_string(r->grid));
+        json_object_set_new(e, key, json_real(r->parameter));
+        json_object_set_new(e, "created", json_boolean(r->created));
+        json_object_set_new(e, "active_voxels", json_integer((json_int_t)r->active_voxels));
+        json_object_set_new(e, "changed", json_integer((json_int_t)r->changed));
+        json_object_set_new(e, "clamped", json_integer((json_int_t)r->clamped));
+        json_object_set_new(e, "background_before", isnan(r->background_before) ? json_null()
+                                                                                  : json_real(r->background_before));
+        json_object_set_new(e, "background_after", json_real(r->background_after));
+        json_object_set_new(e, "background_clamped", json_boolean(r->background_clamped));
+        json_array_append_new(edits, e);
+    }
+    json_object_set_new(o, "edits", edits);
+    json_t *grids = json_array();
+    for (int i = 0; i < s->grid_count; ++i) {
+        const skin_voxelize_grid_summary_t *g = &s->grids[i];
+        json_array_append_new(grids, json_pack("{s:s,s:f,s:I,s:f,s:f,s:f}", "name", g->name, "voxel_mm", g->voxel_mm,
+                                               "active_voxels", (json_int_t)g->active_voxels, "background",
+                                               g->background, "value_min", g->value_min, "value_max", g->value_max));
+    }
+    json_object_set_new(o, "grids", grids);
+    json_object_set_new(o, "edits_recorded", json_string(s->history));
+    json_object_set_new(o, "sdf_reach_mm", json_real(s->sdf_reach_mm));
+    json_object_set_new(o, "seconds", json_real(s->seconds));
+    return o;
+}
+
+static void grid_edit_print(const edit_args_t *a, const skin_grid_edit_summary_t *s)
+{
+    printf("edit: %s → %s (+ %s, %s) in %.2f s\n", a->input, s->vdb_path, s->nvdb_path, s->sidecar_path, s->seconds);
+    for (int i = 0; i < s->edit_count; ++i) {
+        const skin_grid_edit_report_t *r = &s->edits[i];
+        printf("  %-12s grid %-12s %10llu of %llu voxels changed", r->edit, r->grid, (unsigned long long)r->changed,
+               (unsigned long long)r->active_voxels);
+        if (r->clamped)
+            printf(", %llu clamped", (unsigned long long)r->clamped);
+        if (r->created)
+            printf(" (grid created), background %.6g\n", r->background_after);
+        else
+            printf(", background %.6g → %.6g%s\n", r->background_before, r->background_after,
+                   r->background_clamped ? " (clamped)" : "");
+    }
+    printf("  skinvdb_edits: %s\n", s->history);
+}
+
+static int run_edit_grid(skin_cli_t *cli, const edit_args_t *a)
+{
+    skin_grid_edit_params_t p = {a->has_thickness, a->thickness_mm, a->has_tan, a->tan,
+                                 a->has_flush,     a->flush,        a->has_oxygenation, a->oxygenation};
+    skin_grid_edit_summary_t *s = calloc(1, sizeof *s);
+    if (!s)
+        return skin_cli_fail(cli, skin_error(&cli->ctx, SKIN_ERR_NOMEM, "edit: out of memory"));
+    skin_result_t rc = skin_grid_edit_run(&cli->ctx, a->input, a->output, &p, s);
+    int code;
+    if (rc != SKIN_OK)
+        code = skin_cli_fail(cli, rc);
+    else if (cli->json)
+        code = skin_json_emit(cli, grid_edit_json(a, s));
+    else {
+        grid_edit_print(a, s);
+        code = 0;
+    }
+    free(s);
+    return code;
+}
+
+/* ---------------------------------------------------------------- the command */
+
 static int run_edit(skin_cli_t *cli, int argc, char **argv)
 {
     edit_args_t a;
     skin_result_t rc = parse_args(cli, argc, argv, &a);
+    int grid = rc == SKIN_OK && is_grid_input(a.input);
+    if (rc == SKIN_OK)
+        rc = check_mode(&cli->ctx, &a, grid);
     if (rc != SKIN_OK)
         return skin_cli_fail(cli, rc);
+    if (grid)
+        return run_edit_grid(cli, &a);
     double t0 = skin_seconds();
     edit_inputs_t in;
     memset(&in, 0, sizeof in);
@@ -359,6 +493,8 @@ const skin_command_t skin_cmd_edit = {
     "edit",
     "biological edits of a coefficient texture: tan, vitiligo, freckles, flush, oxygenation, thickness, tattoo",
     "usage: skinvdb edit coef.exr -o coef2.exr [edits] [--json]\n"
+    "       skinvdb edit head.vdb -o head2.vdb [--tan F] [--flush F] [--oxygenation G]\n"
+    "                                           [--thickness-mm T] [--json]\n"
     "\n"
     "Edits a coefficient texture (melanin, blend, hemoglobin; skinvdb lut invert) the way\n"
     "biology would. Edits combine, always in this order: thickness, tan, freckles, vitiligo,\n"
@@ -402,7 +538,29 @@ const skin_command_t skin_cmd_edit = {
     "Errors (exit 2, nothing written): missing files, missing channels, NaN or out-of-range\n"
     "values in the texture, a mask or a map, factors below 0, an empty ink band.\n"
     "\n"
+    "Grids. Given a .vdb from `skinvdb voxelize`, edit changes its grids directly and writes\n"
+    "the edited .vdb, .nvdb and .nvdb.json (all three or none). Each edit changes every\n"
+    "active voxel of one grid and its background (what every point off the band reads), by\n"
+    "the same arithmetic as on a texel; sdf, blend, ink and every other grid keep their bits:\n"
+    "  --tan F                    melanin × F, clamped at 1\n"
+    "  --flush F                  hemoglobin × F, clamped at 1\n"
+    "  --oxygenation G            the oxygenation grid = G (created over the hemoglobin\n"
+    "                             grid's voxels when absent; the renderer reads γ from it)\n"
+    "  --thickness-mm T           a thickness grid = T mm (created over the sdf's voxels when\n"
+    "                             absent): the epidermis ends at -sdf = T, so T + 2 voxels\n"
+    "                             must lie within the sdf band (refused otherwise: voxelize\n"
+    "                             again with --thickness-mm T) and above the hemoglobin band\n"
+    "                             depth D\n"
+    "The history goes to the 'skinvdb_edits' metadata (and the sidecar). Freckles, vitiligo,\n"
+    "tattoos, masks and thickness maps need the texture's UV space: on a grid they are\n"
+    "refused (exit 2); edit the coefficient texture and voxelize again. A .nvdb is not an\n"
+    "input (it is rewritten from the .vdb). Where nothing clamps, tanning the grids equals\n"
+    "tanning the texture before voxelize to float rounding; where F × melanin exceeds 1 the\n"
+    "grid clamps interpolated values, the texture each texel. --json: per edit the grid,\n"
+    "voxels changed and clamped, background before and after; every grid's figures.\n"
+    "\n"
     "example: skinvdb edit coef.exr -o tanned.exr --tan 1.8 --freckles 400 --seed 7\n"
-    "         skinvdb edit coef.exr -o inked.exr --tattoo rose.png --ink-depth-mm 0.3,0.9\n",
+    "         skinvdb edit coef.exr -o inked.exr --tattoo rose.png --ink-depth-mm 0.3,0.9\n"
+    "         skinvdb edit head.vdb -o head_tan.vdb --tan 2 --flush 1.5\n",
     run_edit,
 };

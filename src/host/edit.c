@@ -76,11 +76,55 @@ static skin_result_t check_mask(skin_context_t *ctx, const skin_image_t *img, co
 
 static double mask_weight(const skin_edit_mask_t *mask, size_t texel) { return mask ? mask->weight[texel] : 1.0; }
 
-static skin_result_t check_factor(skin_context_t *ctx, const char *option, double factor)
+/* ---------------------------------------------------------------- one value, parameters */
+
+float skin_edit_value_tan(float v, double factor, int *clamped)
+{
+    double next = (double)v * factor;
+    if (next > 1.0) {
+        next = 1.0;
+        if (clamped)
+            *clamped = 1;
+    }
+    return (float)next;
+}
+
+float skin_edit_value_flush(float v, double factor, double w, int *clamped)
+{
+    double next = (double)v * (w == 1.0 ? factor : 1.0 + w * (factor - 1.0));
+    if (next > 1.0) {
+        next = 1.0;
+        if (clamped)
+            *clamped = 1;
+    }
+    return (float)next;
+}
+
+float skin_edit_value_oxygenation(float v, double gamma, double w)
+{
+    return (float)(w == 1.0 ? gamma : (1.0 - w) * v + w * gamma);
+}
+
+skin_result_t skin_edit_check_factor(skin_context_t *ctx, const char *option, double factor)
 {
     if (!(factor >= 0.0 && factor <= SKIN_EDIT_FACTOR_MAX))
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "%s: %g is not a factor in [0, %g]", option, factor,
                           SKIN_EDIT_FACTOR_MAX);
+    return SKIN_OK;
+}
+
+skin_result_t skin_edit_check_oxygenation(skin_context_t *ctx, const char *option, double gamma)
+{
+    if (!(gamma >= 0.0 && gamma <= 1.0))
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "%s: %g is not a fraction in [0, 1]", option, gamma);
+    return SKIN_OK;
+}
+
+skin_result_t skin_edit_check_thickness(skin_context_t *ctx, const char *option, double thickness_mm)
+{
+    if (!(thickness_mm >= SKIN_EDIT_THICKNESS_MIN_MM && thickness_mm <= SKIN_EDIT_THICKNESS_MAX_MM))
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "%s: %g is not in [%g, %g] mm", option, thickness_mm,
+                          SKIN_EDIT_THICKNESS_MIN_MM, SKIN_EDIT_THICKNESS_MAX_MM);
     return SKIN_OK;
 }
 
@@ -261,20 +305,18 @@ skin_result_t skin_edit_tan(skin_context_t *ctx, skin_image_t *img, double facto
 {
     skin_result_t rc = skin_image_require_coefficients(ctx, img, "texture");
     if (rc == SKIN_OK)
-        rc = check_factor(ctx, "--tan", factor);
+        rc = skin_edit_check_factor(ctx, "--tan", factor);
     if (rc != SKIN_OK)
         return rc;
     int mel = skin_image_find_channel(img, SKIN_IMAGE_CHANNEL_MELANIN);
     size_t changed = 0, clamped = 0, n = texel_count(img);
     for (size_t i = 0; i < n; ++i) {
         float *v = value_at(img, i, mel);
-        double next = (double)*v * factor;
-        if (next > 1.0) {
-            next = 1.0;
-            ++clamped;
-        }
-        changed += (float)next != *v;
-        *v = (float)next;
+        int clamp = 0;
+        float next = skin_edit_value_tan(*v, factor, &clamp);
+        clamped += (size_t)clamp;
+        changed += next != *v;
+        *v = next;
     }
     stats_set(stats, changed, clamped);
     return SKIN_OK;
@@ -388,7 +430,7 @@ skin_result_t skin_edit_flush(skin_context_t *ctx, skin_image_t *img, double fac
     if (rc == SKIN_OK)
         rc = check_mask(ctx, img, mask, "--flush-mask");
     if (rc == SKIN_OK)
-        rc = check_factor(ctx, "--flush", factor);
+        rc = skin_edit_check_factor(ctx, "--flush", factor);
     if (rc != SKIN_OK)
         return rc;
     int hem = skin_image_find_channel(img, SKIN_IMAGE_CHANNEL_HEMOGLOBIN);
@@ -398,13 +440,11 @@ skin_result_t skin_edit_flush(skin_context_t *ctx, skin_image_t *img, double fac
         if (!(w > 0.0))
             continue;
         float *v = value_at(img, i, hem);
-        double next = (double)*v * (w == 1.0 ? factor : 1.0 + w * (factor - 1.0));
-        if (next > 1.0) {
-            next = 1.0;
-            ++clamped;
-        }
-        changed += (float)next != *v;
-        *v = (float)next;
+        int clamp = 0;
+        float next = skin_edit_value_flush(*v, factor, w, &clamp);
+        clamped += (size_t)clamp;
+        changed += next != *v;
+        *v = next;
     }
     stats_set(stats, changed, clamped);
     return SKIN_OK;
@@ -416,8 +456,8 @@ skin_result_t skin_edit_oxygenation(skin_context_t *ctx, skin_image_t *img, doub
     skin_result_t rc = skin_image_require_coefficients(ctx, img, "texture");
     if (rc == SKIN_OK)
         rc = check_mask(ctx, img, mask, "--oxygenation-mask");
-    if (rc == SKIN_OK && !(gamma >= 0.0 && gamma <= 1.0))
-        rc = skin_error(ctx, SKIN_ERR_BAD_VALUE, "--oxygenation: %g is not a fraction in [0, 1]", gamma);
+    if (rc == SKIN_OK)
+        rc = skin_edit_check_oxygenation(ctx, "--oxygenation", gamma);
     int oxy = -1;
     if (rc == SKIN_OK)
         rc = ensure_channel(ctx, img, SKIN_IMAGE_CHANNEL_OXYGENATION, (float)SKIN_BIO_DEFAULT_OXYGENATION, &oxy);
@@ -429,7 +469,7 @@ skin_result_t skin_edit_oxygenation(skin_context_t *ctx, skin_image_t *img, doub
         if (!(w > 0.0))
             continue;
         float *v = value_at(img, i, oxy);
-        float next = (float)(w == 1.0 ? gamma : (1.0 - w) * *v + w * gamma);
+        float next = skin_edit_value_oxygenation(*v, gamma, w);
         changed += next != *v;
         *v = next;
     }
@@ -448,9 +488,8 @@ skin_result_t skin_edit_thickness(skin_context_t *ctx, skin_image_t *img, double
     skin_result_t rc = skin_image_require_coefficients(ctx, img, "texture");
     if (rc != SKIN_OK)
         return rc;
-    if (!map && !(constant_mm >= SKIN_EDIT_THICKNESS_MIN_MM && constant_mm <= SKIN_EDIT_THICKNESS_MAX_MM))
-        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--thickness-mm: %g is not in [%g, %g] mm", constant_mm,
-                          SKIN_EDIT_THICKNESS_MIN_MM, SKIN_EDIT_THICKNESS_MAX_MM);
+    if (!map && (rc = skin_edit_check_thickness(ctx, "--thickness-mm", constant_mm)) != SKIN_OK)
+        return rc;
     float *plane = NULL;
     if (map) {
         int c = skin_image_find_channel(map, SKIN_IMAGE_CHANNEL_THICKNESS);
