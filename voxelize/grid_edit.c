@@ -43,6 +43,7 @@ typedef struct grid_edit_run {
     double unit_mm;       /* the file's unit_mm, 1 when absent */
     char *history;        /* the skinvdb_edits value being built (owned) */
     skin_atomic_file_t out_vdb, out_nvdb, out_json;
+    skin_atomic_file_t *outputs[3]; /* the three above, in commit order */
 } grid_edit_run_t;
 
 /* How a scaling edit changes one value. */
@@ -355,14 +356,16 @@ static skin_result_t write_outputs(skin_context_t *ctx, grid_edit_run_t *run)
     skin_grid_edit_summary_t *s = run->sum;
     skin_progress_begin(ctx->progress, "edit: write vdb", 0);
     skin_result_t rc = skin_vdb_set_write_vdb(ctx, run->set, run->out_vdb.tmp_path, run->as_half);
-    skin_progress_end(ctx->progress);
+    if (rc == SKIN_OK)
+        skin_progress_end(ctx->progress);
     if (rc == SKIN_OK && skin_context_interrupted(ctx))
         rc = skin_error(ctx, SKIN_ERR_INTERRUPTED, "edit: interrupted");
     if (rc != SKIN_OK)
         return rc;
     skin_progress_begin(ctx->progress, "edit: write nvdb", 0);
     rc = skin_vdb_set_write_nvdb(ctx, run->set, run->out_nvdb.tmp_path);
-    skin_progress_end(ctx->progress);
+    if (rc == SKIN_OK)
+        skin_progress_end(ctx->progress);
     if (rc == SKIN_OK) {
         s->grid_count = skin_voxelize_grid_summaries(run->set, run->unit_mm, s->grids);
         rc = skin_voxelize_sidecar_write(ctx, sidecar_object(run), s->grids, s->grid_count, run->unit_mm,
@@ -370,10 +373,8 @@ static skin_result_t write_outputs(skin_context_t *ctx, grid_edit_run_t *run)
     }
     if (rc == SKIN_OK && skin_context_interrupted(ctx))
         rc = skin_error(ctx, SKIN_ERR_INTERRUPTED, "edit: interrupted");
-    if (rc == SKIN_OK) {
-        skin_atomic_file_t *const files[3] = {&run->out_vdb, &run->out_nvdb, &run->out_json};
-        rc = skin_voxelize_commit_outputs(ctx, files);
-    }
+    if (rc == SKIN_OK)
+        rc = skin_voxelize_commit_outputs(ctx, run->outputs);
     return rc;
 }
 
@@ -388,13 +389,10 @@ static skin_result_t run_stages(skin_context_t *ctx, grid_edit_run_t *run, const
     snprintf(s->vdb_path, sizeof s->vdb_path, "%s", output);
     skin_progress_begin(ctx->progress, "edit: read vdb", 0);
     rc = load_input(ctx, run);
-    skin_progress_end(ctx->progress);
+    if (rc == SKIN_OK) /* a failure stays one line */
+        skin_progress_end(ctx->progress);
     if (rc == SKIN_OK)
-        rc = skin_atomic_begin(ctx, &run->out_vdb, s->vdb_path);
-    if (rc == SKIN_OK)
-        rc = skin_atomic_begin(ctx, &run->out_nvdb, s->nvdb_path);
-    if (rc == SKIN_OK)
-        rc = skin_atomic_begin(ctx, &run->out_json, s->sidecar_path);
+        rc = skin_voxelize_begin_outputs(ctx, run->outputs, s->vdb_path, s->nvdb_path, s->sidecar_path);
     if (rc == SKIN_OK)
         rc = apply_edits(ctx, run);
     if (rc == SKIN_OK)
@@ -413,10 +411,11 @@ skin_result_t skin_grid_edit_run(skin_context_t *ctx, const char *input, const c
     memset(run.sum, 0, sizeof *run.sum);
     run.input = input;
     run.p = *params;
+    run.outputs[0] = &run.out_vdb;
+    run.outputs[1] = &run.out_nvdb;
+    run.outputs[2] = &run.out_json;
     skin_result_t rc = run_stages(ctx, &run, output);
-    skin_atomic_abort(&run.out_vdb);
-    skin_atomic_abort(&run.out_nvdb);
-    skin_atomic_abort(&run.out_json);
+    skin_voxelize_abort_outputs(run.outputs);
     skin_vdb_set_destroy(&run.set);
     free(run.history);
     run.sum->seconds = skin_seconds() - t0;

@@ -1,7 +1,8 @@
 /*
- * vdb_adapter.cpp — OpenVDB mesh-to-volume, grid building, .vdb/.nvdb writing and .vdb
- * description behind a C interface (see vdb_adapter.h). The module's only C++ and its
- * only OpenVDB translation unit (each costs ~25 s and 1.2 GB to compile).
+ * vdb_adapter.cpp — OpenVDB mesh-to-volume, grid building, .vdb/.nvdb writing, reading a
+ * .vdb back for the grid edits, and .vdb description behind a C interface (see
+ * vdb_adapter.h). The module's only C++ and its only OpenVDB translation unit (each
+ * costs ~25 s and 1.2 GB to compile).
  *
  * Distances: tools::meshToVolume with the mesh in index space (positions / voxel size),
  * exterior and interior band widths in voxels, distances in world (scene) units, and
@@ -658,7 +659,8 @@ extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path
         return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", path);
     } catch (const std::exception &e) {
         delete set;
-        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %s", path, one_line(e.what()).c_str());
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: not a readable OpenVDB file (%s)", path,
+                          one_line(e.what()).c_str());
     } catch (...) {
         delete set;
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: not a readable OpenVDB file", path);

@@ -668,6 +668,22 @@ skin_result_t skin_voxelize_commit_outputs(skin_context_t *ctx, skin_atomic_file
     return SKIN_OK;
 }
 
+skin_result_t skin_voxelize_begin_outputs(skin_context_t *ctx, skin_atomic_file_t *const files[3], const char *vdb,
+                                          const char *nvdb, const char *sidecar)
+{
+    const char *paths[3] = {vdb, nvdb, sidecar};
+    skin_result_t rc = SKIN_OK;
+    for (int i = 0; i < 3 && rc == SKIN_OK; ++i)
+        rc = skin_atomic_begin(ctx, files[i], paths[i]);
+    return rc;
+}
+
+void skin_voxelize_abort_outputs(skin_atomic_file_t *const files[3])
+{
+    for (int i = 0; i < 3; ++i)
+        skin_atomic_abort(files[i]);
+}
+
 /* Rename all three temporaries; on a failure part-way, remove what was already renamed. */
 static skin_result_t commit_outputs(skin_context_t *ctx, voxelize_run_t *run)
 {
@@ -714,12 +730,9 @@ static skin_result_t run_stages(skin_context_t *ctx, voxelize_run_t *run)
         rc = load_ink(ctx, run);
     if (rc == SKIN_OK)
         rc = plan(ctx, run);
+    skin_atomic_file_t *const outputs[3] = {&run->out_vdb, &run->out_nvdb, &run->out_json};
     if (rc == SKIN_OK)
-        rc = skin_atomic_begin(ctx, &run->out_vdb, s->vdb_path);
-    if (rc == SKIN_OK)
-        rc = skin_atomic_begin(ctx, &run->out_nvdb, s->nvdb_path);
-    if (rc == SKIN_OK)
-        rc = skin_atomic_begin(ctx, &run->out_json, s->sidecar_path);
+        rc = skin_voxelize_begin_outputs(ctx, outputs, s->vdb_path, s->nvdb_path, s->sidecar_path);
     if (rc == SKIN_OK)
         rc = skin_vdb_set_create(ctx, &run->set);
     stage_end(ctx);
@@ -806,9 +819,8 @@ static skin_result_t run_stages(skin_context_t *ctx, voxelize_run_t *run)
 
 static void run_release(voxelize_run_t *run)
 {
-    skin_atomic_abort(&run->out_vdb);
-    skin_atomic_abort(&run->out_nvdb);
-    skin_atomic_abort(&run->out_json);
+    skin_atomic_file_t *const outputs[3] = {&run->out_vdb, &run->out_nvdb, &run->out_json};
+    skin_voxelize_abort_outputs(outputs);
     skin_vdb_set_destroy(&run->set);
     skin_vdb_band_destroy(&run->shell);
     skin_vdb_band_destroy(&run->dermis);

@@ -24,6 +24,13 @@ int skin_voxelize_grid_summaries(const skin_vdb_set_t *set, double unit_mm, skin
 skin_result_t skin_voxelize_sidecar_write(skin_context_t *ctx, json_t *o, const skin_voxelize_grid_summary_t *grids,
                                           int count, double unit_mm, const char *path);
 
+/* Reserve the three temporaries (.vdb, .nvdb, sidecar) next to their final paths. */
+skin_result_t skin_voxelize_begin_outputs(skin_context_t *ctx, skin_atomic_file_t *const files[3], const char *vdb,
+                                          const char *nvdb, const char *sidecar);
+
+/* Remove whatever temporaries are left (after a commit: none). */
+void skin_voxelize_abort_outputs(skin_atomic_file_t *const files[3]);
+
 /* Rename the three temporaries (.vdb, .nvdb, sidecar) in order; when one fails, remove the
  * files already renamed, so a failure leaves none of them. */
 skin_result_t skin_voxelize_commit_outputs(skin_context_t *ctx, skin_atomic_file_t *const files[3]);

@@ -45,6 +45,7 @@
 #include <unistd.h>
 
 #include "harness.h"
+#include "test_files.h"
 #include "skin/grid_file.h"
 #include "skin/image.h"
 #include "skin/nvdb.h"
@@ -58,62 +59,6 @@
 #define THICKNESS_MM 0.1
 #define DEPTH_MM 2.0
 #define BANDS 64
-
-/* ---------------------------------------------------------------- files */
-
-static char test_dir_[1024];
-
-static void test_dir_init(void)
-{
-    const char *base = getenv("SKIN_TEST_TMP");
-    if (!base || !base[0])
-        base = "/tmp";
-    mkdir(base, 0755);
-    snprintf(test_dir_, sizeof test_dir_, "%s/test_voxelize.%ld", base, (long)getpid());
-    mkdir(test_dir_, 0755);
-}
-
-static const char *test_file(const char *name, char *out, size_t size)
-{
-    snprintf(out, size, "%s/%s", test_dir_, name);
-    return out;
-}
-
-static int file_exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
-
-/* Files in the test folder whose name contains `part` (temporaries: "skinvdb-tmp"). */
-static int count_files_with(const char *part)
-{
-    DIR *d = opendir(test_dir_);
-    int n = 0;
-    struct dirent *e;
-    while (d && (e = readdir(d)) != NULL)
-        n += strstr(e->d_name, part) != NULL;
-    if (d)
-        closedir(d);
-    return n;
-}
-
-static void test_dir_remove(void)
-{
-    DIR *d = opendir(test_dir_);
-    struct dirent *e;
-    char path[2048];
-    while (d && (e = readdir(d)) != NULL) {
-        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
-            continue;
-        snprintf(path, sizeof path, "%s/%s", test_dir_, e->d_name);
-        if (unlink(path) != 0)
-            rmdir(path);
-    }
-    if (d)
-        closedir(d);
-    rmdir(test_dir_);
-}
 
 /* ---------------------------------------------------------------- the sphere */
 
@@ -973,7 +918,7 @@ static void test_nvdb_validation(void)
 
 int main(void)
 {
-    test_dir_init();
+    test_dir_init("test_voxelize");
     fixtures_write();
     SKIN_RUN(test_run_writes_three_files);
     SKIN_RUN(test_sdf_matches_sphere);
