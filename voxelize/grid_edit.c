@@ -250,8 +250,9 @@ static skin_result_t edit_thickness(skin_context_t *ctx, grid_edit_run_t *run)
     double depth = 0.0;
     if (skin_vdb_set_meta_get_double(run->set, "dermis_depth_mm", &depth) && !(t < depth))
         return skin_error(ctx, SKIN_ERR_BAD_VALUE,
-                          "--thickness-mm: %g mm does not lie above %s's hemoglobin band depth (dermis_depth_mm %g)", t,
-                          run->input, depth);
+                          "--thickness-mm: %g mm is not shallower than %s's hemoglobin band depth (dermis_depth_mm "
+                          "%g)",
+                          t, run->input, depth);
     skin_result_t rc = edit_constant(ctx, run, "thickness", "thickness", "sdf", (float)t, t);
     if (rc == SKIN_OK)
         rc = skin_vdb_set_meta_double(ctx, run->set, "thickness_mm", t);

@@ -632,8 +632,9 @@ extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path
         for (const openvdb::GridBase::Ptr &base : *grids) {
             FloatGrid::Ptr grid = openvdb::gridPtrCast<FloatGrid>(base);
             if (!grid || base->getName().empty()) {
-                skin_result_t rc = skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: grid '%s' is a %s grid; skinvdb edits float grids",
-                                              path, base->getName().c_str(), base->valueType().c_str());
+                skin_result_t rc =
+                    skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: grid '%s' is a %s grid; skinvdb edits float grids", path,
+                               base->getName().c_str(), base->valueType().c_str());
                 delete set;
                 return rc;
             }

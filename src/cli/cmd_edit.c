@@ -157,7 +157,7 @@ static int is_grid_input(const char *path)
 static skin_result_t check_mode(skin_context_t *ctx, const edit_args_t *a, int grid)
 {
     if (!grid)
-        return ends_with(a->output, ".exr") && strlen(a->output) > 4
+        return ends_with(a->output, ".exr")
                    ? SKIN_OK
                    : skin_error(ctx, SKIN_ERR_USAGE, "%s: the output must be an .exr", a->output);
     struct {
@@ -549,8 +549,8 @@ const skin_command_t skin_cmd_edit = {
     "  --thickness-mm T           a thickness grid = T mm (created over the sdf's voxels when\n"
     "                             absent): the epidermis ends at -sdf = T, so T + 2 voxels\n"
     "                             must lie within the sdf band (refused otherwise: voxelize\n"
-    "                             again with --thickness-mm T) and above the hemoglobin band\n"
-    "                             depth D\n"
+    "                             again with --thickness-mm T) and be shallower than the\n"
+    "                             hemoglobin band depth D\n"
     "The history goes to the 'skinvdb_edits' metadata (and the sidecar). Freckles, vitiligo,\n"
     "tattoos, masks and thickness maps need the texture's UV space: on a grid they are\n"
     "refused (exit 2); edit the coefficient texture and voxelize again. A .nvdb is not an\n"
