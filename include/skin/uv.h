@@ -176,11 +176,17 @@ typedef struct skin_uv_locate {
     skin_rgb_t ink;        /* the ink μa at C, per scene unit: 0 outside [a, b], in the epidermis, without ink */
 } skin_uv_locate_t;
 
-/* The correct lerp on AB: UV_A weighted by b / (a + b), UV_B by a / (a + b) (the mean when a + b = 0). */
-SKIN_DEVICE skin_uv_t skin_uv_lerp(skin_uv_t uv_a, float dist_a, skin_uv_t uv_b, float dist_b)
+/* The correct lerp's weight of A on AB: b / (a + b), the closer hit the larger (1/2 when a + b = 0). */
+SKIN_DEVICE float skin_uv_lerp_weight(float dist_a, float dist_b)
 {
     float sum = dist_a + dist_b;
-    float w_a = sum > 0.0f ? dist_b / sum : 0.5f;
+    return sum > 0.0f ? dist_b / sum : 0.5f;
+}
+
+/* The correct lerp on AB: UV_A weighted by b / (a + b), UV_B by a / (a + b). */
+SKIN_DEVICE skin_uv_t skin_uv_lerp(skin_uv_t uv_a, float dist_a, skin_uv_t uv_b, float dist_b)
+{
+    float w_a = skin_uv_lerp_weight(dist_a, dist_b);
     skin_uv_t r;
     r.u = w_a * uv_a.u + (1.0f - w_a) * uv_b.u;
     r.v = w_a * uv_a.v + (1.0f - w_a) * uv_b.v;

@@ -106,8 +106,7 @@ SKIN_DEVICE skin_rgb_t skin_uv_ink_sample(const skin_uv_volume_t *v, skin_uv_t u
 
 SKIN_DEVICE skin_rgb_t skin_uv_rgb_lerp(skin_rgb_t a, float dist_a, skin_rgb_t b, float dist_b)
 {
-    float sum = dist_a + dist_b;
-    float w_a = sum > 0.0f ? dist_b / sum : 0.5f;
+    float w_a = skin_uv_lerp_weight(dist_a, dist_b);
     skin_rgb_t r;
     for (int c = 0; c < SKIN_CHANNELS; c++)
         r.v[c] = w_a * a.v[c] + (1.0f - w_a) * b.v[c];
@@ -116,8 +115,7 @@ SKIN_DEVICE skin_rgb_t skin_uv_rgb_lerp(skin_rgb_t a, float dist_a, skin_rgb_t b
 
 SKIN_DEVICE skin_uv_values_t skin_uv_values_lerp(skin_uv_values_t a, float dist_a, skin_uv_values_t b, float dist_b)
 {
-    float sum = dist_a + dist_b;
-    float w_a = sum > 0.0f ? dist_b / sum : 0.5f;
+    float w_a = skin_uv_lerp_weight(dist_a, dist_b);
     skin_uv_values_t r;
     for (int f = 0; f < SKIN_UV_FIELD_COUNT; f++)
         r.v[f] = w_a * a.v[f] + (1.0f - w_a) * b.v[f];
