@@ -28,9 +28,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "fixtures.h"
 #include "harness.h"
 #include "skin/bio.h"
-#include "skin/image.h"
 #include "skin/medium.h"
 #include "skin/nvdb_load.h"
 #include "skin/rng.h"
@@ -56,29 +56,6 @@ static char dir_[1024], obj_[1200], coef_[1200], vdb_[1200], nvdb_[1200], sideca
 
 /* ---------------------------------------------------------------- fixture */
 
-static int write_sphere(const char *path)
-{
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    int lon = 2 * BANDS;
-    for (int i = 0; i <= BANDS; ++i)
-        for (int j = 0; j <= lon; ++j) {
-            double th = TEST_PI * i / BANDS, ph = 2.0 * TEST_PI * j / lon;
-            fprintf(f, "v %.9f %.9f %.9f\nvt %.9f %.9f\n", sin(th) * sin(ph), cos(th), -sin(th) * cos(ph),
-                    (double)j / lon, 1.0 - (double)i / BANDS);
-        }
-    for (int i = 0; i < BANDS; ++i)
-        for (int j = 0; j < lon; ++j) {
-            int a = i * (lon + 1) + j + 1, b = a + 1, c = a + lon + 1, d = c + 1;
-            if (i > 0)
-                fprintf(f, "f %d/%d %d/%d %d/%d\n", a, a, c, c, b, b);
-            if (i < BANDS - 1)
-                fprintf(f, "f %d/%d %d/%d %d/%d\n", b, b, c, c, d, d);
-        }
-    return fclose(f) == 0;
-}
-
 /* 1 inside the square by `margin` (UV units), 0 outside it by the margin, -1 between. */
 static int ink_square(double u, double v, double margin)
 {
@@ -91,37 +68,23 @@ static int ink_square(double u, double v, double margin)
 
 static int write_texture(const char *path)
 {
-    const char *names[6] = {"melanin", "blend", "hemoglobin", "ink_r", "ink_g", "ink_b"};
-    skin_context_t ctx = {0};
-    skin_image_t img = {0};
-    if (skin_image_create(&ctx, &img, TEX_W, TEX_H, 6, names) != SKIN_OK)
-        return 0;
-    for (int y = 0; y < TEX_H; ++y)
-        for (int x = 0; x < TEX_W; ++x) {
-            float *p = skin_image_pixel(&img, x, y);
-            int in = ink_square((x + 0.5) / TEX_W, 1.0 - (y + 0.5) / TEX_H, 0.0) == 1;
-            p[0] = (float)MELANIN, p[1] = (float)BLEND, p[2] = (float)HEMOGLOBIN;
-            for (int c = 0; c < 3; ++c)
-                p[3 + c] = in ? (float)INK_MUA[c] : 0.0f;
-        }
-    int ok = skin_image_set_double(&ctx, &img, "ink_depth_min_mm", INK_A_MM) == SKIN_OK &&
-             skin_image_set_double(&ctx, &img, "ink_depth_max_mm", INK_B_MM) == SKIN_OK &&
-             skin_image_write_exr(&ctx, &img, path, NULL) == SKIN_OK;
-    skin_image_destroy(&img);
-    return ok;
+    skin_fixture_coefficients_t spec = {.width = TEX_W, .height = TEX_H, .melanin = MELANIN, .blend = BLEND,
+                                        .hemoglobin = HEMOGLOBIN, .ink = 1, .ink_u = {INK_U[0], INK_U[1]},
+                                        .ink_v = {INK_V[0], INK_V[1]}, .ink_mua = {INK_MUA[0], INK_MUA[1], INK_MUA[2]},
+                                        .ink_depth_mm = {INK_A_MM, INK_B_MM}};
+    return skin_fixture_coefficients_write(path, &spec);
 }
 
 static int fixture_make(void)
 {
-    const char *tmp = getenv("SKIN_TEST_TMP");
-    snprintf(dir_, sizeof dir_, "%s/voxel_ink.%ld", tmp && *tmp ? tmp : "/tmp", (long)getpid());
+    snprintf(dir_, sizeof dir_, "%s/voxel_ink.%ld", skin_fixture_tmp_dir(), (long)getpid());
     mkdir(dir_, 0777);
     snprintf(obj_, sizeof obj_, "%s/sphere.obj", dir_);
     snprintf(coef_, sizeof coef_, "%s/coef.exr", dir_);
     snprintf(vdb_, sizeof vdb_, "%s/sphere.vdb", dir_);
     snprintf(nvdb_, sizeof nvdb_, "%s/sphere.nvdb", dir_);
     snprintf(sidecar_, sizeof sidecar_, "%s/sphere.nvdb.json", dir_);
-    if (!write_sphere(obj_) || !write_texture(coef_))
+    if (!skin_fixture_sphere_obj_write(obj_, BANDS, 1.0, SKIN_FIXTURE_POLES_FANS) || !write_texture(coef_))
         return 0;
     skin_context_t ctx = {0};
     ctx.quiet = 1;

@@ -13,36 +13,20 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "fixtures.h"
 #include "harness.h"
 #include "skin/bio.h"
 #include "skin/render.h"
 #include "skin/slab.h"
 
-/* Render a scene given as JSON text into a new film. */
+/* Render a scene given as JSON text into a new film (relative paths from "."). */
 static skin_film_t *render_text_with(const char *json, int threads, const skin_film_crop_t *crop, int estimator,
                                      skin_render_summary_t *summary)
 {
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_scene_desc_t scene;
-    if (!SKIN_CHECK(skin_scene_parse(&ctx, "test.json", ".", json, &scene) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
-        return NULL;
-    }
-    skin_render_options_t opt = skin_render_options_default();
-    opt.threads = threads;
-    opt.estimator = estimator;
-    skin_render_t *r = NULL;
+    skin_fixture_render_options_t how = {
+        .name = "test.json", .dir = ".", .threads = threads, .estimator = estimator, .crop = crop};
     skin_film_t *film = NULL;
-    skin_film_crop_t full = {0, 0, scene.camera.width_px, scene.camera.height_px};
-    if (SKIN_CHECK(skin_render_create(&ctx, &scene, &opt, &r) == SKIN_OK) &&
-        SKIN_CHECK(skin_film_create(&ctx, scene.camera.width_px, scene.camera.height_px, crop ? crop : &full,
-                                    &film) == SKIN_OK))
-        SKIN_CHECK(skin_render_run(&ctx, r, film, summary) == SKIN_OK);
-    else
-        SKIN_NOTE("%s", ctx.message);
-    skin_render_destroy(&r);
-    skin_scene_desc_destroy(&scene);
+    SKIN_CHECK(skin_fixture_render(json, &how, &film, summary) == SKIN_OK);
     return film;
 }
 
@@ -50,24 +34,6 @@ static skin_film_t *render_text(const char *json, int threads, const skin_film_c
                                 skin_render_summary_t *summary)
 {
     return render_text_with(json, threads, crop, -1, summary);
-}
-
-/* Mean and standard error of beauty channel c over the window, from per-pixel estimates. */
-static void window_mean(const skin_film_t *film, int x0, int y0, int x1, int y1, int c, int subsurface, double *mean,
-                        double *err)
-{
-    double sum = 0.0, var = 0.0;
-    int n = 0;
-    for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x) {
-            skin_film_estimate_t e;
-            skin_film_estimate(film, x, y, &e);
-            sum += subsurface ? e.subsurface[c] : e.beauty[c];
-            var += e.variance[c];
-            ++n;
-        }
-    *mean = sum / n;
-    *err = sqrt(var) / n;
 }
 
 #define FURNACE_SCENE                                                                                               \
@@ -93,7 +59,7 @@ static void furnace(const char *ior, const char *roughness, int spp, int exact)
     double worst = 0.0;
     for (int c = 0; c < 3; ++c) {
         double mean, err;
-        window_mean(film, 6, 6, 18, 18, c, 0, &mean, &err); /* on the sphere */
+        skin_fixture_window_mean(film, 6, 6, 18, 18, c, SKIN_FIXTURE_BEAUTY, &mean, &err); /* on the sphere */
         SKIN_NOTE("furnace ior %s roughness %s channel %d: %.5f ± %.5f", ior, roughness, c, mean, err);
         SKIN_CHECK_NEAR(mean, 1.0, exact ? 1e-4 : 4.0 * err + 1e-4);
         for (int y = 0; y < 24; ++y)
@@ -150,7 +116,7 @@ static void test_box_matches_slab(void)
             return;
         for (int c = 0; c < 3; ++c) {
             double mean, err;
-            window_mean(film, 0, 0, 8, 8, c, 1, &mean, &err);
+            skin_fixture_window_mean(film, 0, 0, 8, 8, c, SKIN_FIXTURE_SUBSURFACE, &mean, &err);
             double sigma = sqrt(err * err + slab.rd_stderr[c] * slab.rd_stderr[c]);
             SKIN_NOTE("box centre subsurface (%s) channel %d: %.5f ± %.5f, slab Rd %.5f ± %.5f", names[estimator], c,
                       mean, err, slab.rd[c], slab.rd_stderr[c]);

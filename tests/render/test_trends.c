@@ -23,6 +23,7 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "fixtures.h"
 #include "harness.h"
 #include "skin/render.h"
 
@@ -70,44 +71,17 @@ static trends_patch_t trends_render(const trends_skin_t *skin, int spp, int seed
     char json[2048];
     snprintf(json, sizeof json, TRENDS_SCENE, TRENDS_SIZE, TRENDS_SIZE, skin->melanin, skin->blend, skin->hemoglobin,
              skin->thickness_mm, spp, seed);
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_scene_desc_t scene;
-    if (!SKIN_CHECK(skin_scene_parse(&ctx, "trends.json", ".", json, &scene) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
-        return patch;
-    }
-    skin_render_options_t opt = skin_render_options_default();
-    opt.threads = TRENDS_THREADS;
-    skin_render_t *r = NULL;
+    skin_fixture_render_options_t how = {.name = "trends.json", .dir = ".", .threads = TRENDS_THREADS, .estimator = -1};
     skin_film_t *film = NULL;
     skin_render_summary_t summary;
-    if (SKIN_CHECK(skin_render_create(&ctx, &scene, &opt, &r) == SKIN_OK) &&
-        SKIN_CHECK(skin_film_create(&ctx, TRENDS_SIZE, TRENDS_SIZE, NULL, &film) == SKIN_OK) &&
-        SKIN_CHECK(skin_render_run(&ctx, r, film, &summary) == SKIN_OK)) {
-        double sum[3] = {0.0, 0.0, 0.0}, var[3] = {0.0, 0.0, 0.0};
-        for (int y = 0; y < TRENDS_SIZE; ++y)
-            for (int x = 0; x < TRENDS_SIZE; ++x) {
-                skin_film_estimate_t e;
-                skin_film_estimate(film, x, y, &e);
-                for (int c = 0; c < 3; ++c) {
-                    sum[c] += e.beauty[c];
-                    var[c] += e.variance[c];
-                }
-            }
-        const double n = (double)(TRENDS_SIZE * TRENDS_SIZE);
-        for (int c = 0; c < 3; ++c) {
-            patch.mean[c] = sum[c] / n;
-            patch.err[c] = sqrt(var[c]) / n;
-        }
+    if (SKIN_CHECK(skin_fixture_render(json, &how, &film, &summary) == SKIN_OK)) {
+        for (int c = 0; c < 3; ++c)
+            skin_fixture_window_mean(film, 0, 0, TRENDS_SIZE, TRENDS_SIZE, c, SKIN_FIXTURE_BEAUTY, &patch.mean[c],
+                                     &patch.err[c]);
         patch.seconds = summary.seconds;
         patch.ok = SKIN_CHECK(summary.spp == spp) && SKIN_CHECK(summary.stats.leaks == 0);
-    } else {
-        SKIN_NOTE("%s", ctx.message);
     }
     skin_film_destroy(&film);
-    skin_render_destroy(&r);
-    skin_scene_desc_destroy(&scene);
     return patch;
 }
 

@@ -22,6 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fixtures.h"
 #include "harness.h"
 #include "skin/image.h"
 #include "skin/render.h"
@@ -29,13 +30,6 @@
 #include "skin/voxelize.h"
 
 #define SPHERE_BANDS 32
-#define PI_D 3.14159265358979323846
-
-static const char *tmp_dir(void)
-{
-    const char *t = getenv("SKIN_TEST_TMP");
-    return t && t[0] ? t : "/tmp";
-}
 
 /* ---------------------------------------------------------------- the lerp */
 
@@ -205,141 +199,52 @@ static void test_bad_texture(void)
 
 /* ---------------------------------------------------------------- renders */
 
-/* A unit UV sphere as OBJ text, seams split as a file would have them (as test_voxel_render). */
-static int write_sphere_obj(const char *path)
+/*
+ * Freckles on a 128 × 64 texture (texel centre (u, v), v up): melanin 0.03 rising to 0.08
+ * along u, plus spots of melanin 0.35 (Gaussian, radius ~0.03 in u) in the upper half of
+ * the camera-facing side, blend 0.4 → 0.8 along v, hemoglobin 0.02 → 0.07 along v. With
+ * *flipped set, the same with v flipped (the deliberately wrong texture).
+ */
+static void freckles(double u, double v, const void *flipped, float p[3])
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    int lon = 2 * SPHERE_BANDS;
-    for (int i = 0; i <= SPHERE_BANDS; ++i)
-        for (int j = 0; j <= lon; ++j) {
-            double th = PI_D * i / SPHERE_BANDS, ph = 2.0 * PI_D * j / lon;
-            fprintf(f, "v %.9f %.9f %.9f\nvt %.9f %.9f\n", sin(th) * sin(ph), cos(th), -sin(th) * cos(ph),
-                    (double)j / lon, 1.0 - (double)i / SPHERE_BANDS);
-        }
-    for (int i = 0; i < SPHERE_BANDS; ++i)
-        for (int j = 0; j < lon; ++j) {
-            int a = i * (lon + 1) + j + 1, b = a + 1, c = a + lon + 1, d = c + 1;
-            fprintf(f, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, c, c, b, b, b, b, c, c, d, d);
-        }
-    return fclose(f) == 0;
+    static const double spots[5][2] = {{0.42, 0.70}, {0.55, 0.76}, {0.50, 0.62}, {0.62, 0.66}, {0.36, 0.60}};
+    if (*(const int *)flipped)
+        v = 1.0 - v;
+    double melanin = 0.03 + 0.05 * u;
+    for (int s = 0; s < 5; ++s) {
+        double du = (u - spots[s][0]) / 0.03, dv = (v - spots[s][1]) / 0.05;
+        melanin += 0.32 * exp(-0.5 * (du * du + dv * dv));
+    }
+    p[0] = (float)fmin(melanin, 1.0);
+    p[1] = (float)(0.4 + 0.4 * v);
+    p[2] = (float)(0.02 + 0.05 * v);
 }
 
-/*
- * Coefficients on a 128 × 64 texture (texel centre (u, v), v up). `kind` 0: constant; 1:
- * freckles — melanin 0.03 rising to 0.08 along u, plus spots of melanin 0.35 (Gaussian,
- * radius ~0.03 in u) in the upper half of the camera-facing side, blend 0.4 → 0.8 along v,
- * hemoglobin 0.02 → 0.07 along v; 2: the same with v flipped (the deliberately wrong texture).
- */
-static int write_coefficients(const char *path, int kind)
+static int write_freckles(const char *path, int flipped)
 {
-    skin_context_t ctx = {0};
-    const char *names[3] = {"melanin", "blend", "hemoglobin"};
-    skin_image_t img = {0};
-    int w = 128, h = 64;
-    if (skin_image_create(&ctx, &img, w, h, 3, names) != SKIN_OK)
-        return 0;
-    static const double spots[5][2] = {{0.42, 0.70}, {0.55, 0.76}, {0.50, 0.62}, {0.62, 0.66}, {0.36, 0.60}};
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            float *p = skin_image_pixel(&img, x, y);
-            double u = (x + 0.5) / w, v = 1.0 - (y + 0.5) / h;
-            if (kind == 2)
-                v = 1.0 - v;
-            if (kind == 0) {
-                p[0] = 0.05f, p[1] = 0.6f, p[2] = 0.03f;
-                continue;
-            }
-            double melanin = 0.03 + 0.05 * u;
-            for (int s = 0; s < 5; ++s) {
-                double du = (u - spots[s][0]) / 0.03, dv = (v - spots[s][1]) / 0.05;
-                melanin += 0.32 * exp(-0.5 * (du * du + dv * dv));
-            }
-            p[0] = (float)fmin(melanin, 1.0);
-            p[1] = (float)(0.4 + 0.4 * v);
-            p[2] = (float)(0.02 + 0.05 * v);
-        }
-    skin_result_t r = skin_image_write_exr(&ctx, &img, path, NULL);
-    skin_image_destroy(&img);
-    return r == SKIN_OK;
+    return skin_fixture_coefficients_write_procedural(path, 128, 64, freckles, &flipped);
 }
+
+/* The homogeneous scene's fractions in every texel. */
+static const skin_fixture_coefficients_t CONSTANT_COEFFICIENTS = {
+    .width = 128, .height = 64, .melanin = 0.05, .blend = 0.6, .hemoglobin = 0.03};
 
 static skin_film_t *render(const char *json, skin_render_summary_t *summary)
 {
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_scene_desc_t scene;
+    skin_fixture_render_options_t how = {.name = "uv.json", .threads = 2, .estimator = -1};
     skin_film_t *film = NULL;
-    if (!SKIN_CHECK(skin_scene_parse(&ctx, "uv.json", tmp_dir(), json, &scene) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
-        return NULL;
-    }
-    skin_render_options_t opt = skin_render_options_default();
-    opt.threads = 2;
-    skin_render_t *r = NULL;
-    if (SKIN_CHECK(skin_render_create(&ctx, &scene, &opt, &r) == SKIN_OK) &&
-        SKIN_CHECK(skin_film_create(&ctx, scene.camera.width_px, scene.camera.height_px, NULL, &film) == SKIN_OK))
-        SKIN_CHECK(skin_render_run(&ctx, r, film, summary) == SKIN_OK);
-    else
-        SKIN_NOTE("%s", ctx.message);
-    skin_render_destroy(&r);
-    skin_scene_desc_destroy(&scene);
+    SKIN_CHECK(skin_fixture_render(json, &how, &film, summary) == SKIN_OK);
     return film;
-}
-
-/* How two renders compare over n × n pixel blocks (each channel on its own). */
-typedef struct agreement {
-    int compared;       /* block-channels with signal (the sky alone has zero variance) */
-    int bad;            /* of those, |a - b| > 4σ + bias |b| (σ from both films' variances) */
-    double mean_rel;    /* mean of (a - b) / b over them: the mean relative difference */
-    double mean_sigma;  /* its standard error, sqrt(Σ (σ / b)²) / compared */
-    double mean_abs;    /* mean |a - b| / b */
-    double block_sigma; /* mean σ / b of one block */
-} agreement_t;
-
-static agreement_t compare_blocks(const skin_film_t *a, const skin_film_t *b, int n, double bias)
-{
-    agreement_t g = {0, 0, 0.0, 0.0, 0.0, 0.0};
-    double var_sum = 0.0;
-    for (int by = 0; by + n <= a->height; by += n)
-        for (int bx = 0; bx + n <= a->width; bx += n)
-            for (int c = 0; c < 3; ++c) {
-                double sa = 0, sb = 0, va = 0, vb = 0;
-                for (int y = by; y < by + n; ++y)
-                    for (int x = bx; x < bx + n; ++x) {
-                        skin_film_estimate_t ea, eb;
-                        skin_film_estimate(a, x, y, &ea);
-                        skin_film_estimate(b, x, y, &eb);
-                        sa += ea.beauty[c], sb += eb.beauty[c], va += ea.variance[c], vb += eb.variance[c];
-                    }
-                double sigma = sqrt(va + vb);
-                if (!(sigma > 0.0) || !(sb > 0.0))
-                    continue;
-                g.compared++;
-                g.bad += fabs(sa - sb) > 4.0 * sigma + bias * sb;
-                g.mean_rel += (sa - sb) / sb;
-                g.mean_abs += fabs(sa - sb) / sb;
-                g.block_sigma += sigma / sb;
-                var_sum += (sigma / sb) * (sigma / sb);
-            }
-    if (g.compared) {
-        g.mean_rel /= g.compared;
-        g.mean_abs /= g.compared;
-        g.block_sigma /= g.compared;
-        g.mean_sigma = sqrt(var_sum) / g.compared;
-    }
-    return g;
 }
 
 /* The agreement test: every block within 4σ + bias, and the mean relative difference within
  * 4 of its standard errors + bias. */
-static int agrees(const agreement_t *g, double bias)
+static int agrees(const skin_fixture_agreement_t *g, double bias)
 {
     return g->compared > 0 && g->bad == 0 && fabs(g->mean_rel) <= 4.0 * g->mean_sigma + bias;
 }
 
-static void note_agreement(const char *what, const agreement_t *g)
+static void note_agreement(const char *what, const skin_fixture_agreement_t *g)
 {
     SKIN_NOTE("%s: %d of %d block-channels beyond 4 sigma + bias; mean rel %+.4f (sigma %.4f), mean |rel| %.4f, "
               "block sigma %.4f", what, g->bad, g->compared, g->mean_rel, g->mean_sigma, g->mean_abs, g->block_sigma);
@@ -359,9 +264,10 @@ static void note_agreement(const char *what, const agreement_t *g)
 static void test_uv_matches_homogeneous(void)
 {
     char obj[1024], coef[1024];
-    snprintf(obj, sizeof obj, "%s/uv_sphere.obj", tmp_dir());
-    snprintf(coef, sizeof coef, "%s/uv_constant.exr", tmp_dir());
-    if (!SKIN_CHECK(write_sphere_obj(obj)) || !SKIN_CHECK(write_coefficients(coef, 0)))
+    skin_fixture_tmp_path(obj, sizeof obj, "uv_sphere.obj");
+    skin_fixture_tmp_path(coef, sizeof coef, "uv_constant.exr");
+    if (!SKIN_CHECK(skin_fixture_sphere_obj_write(obj, SPHERE_BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA)) ||
+        !SKIN_CHECK(skin_fixture_coefficients_write(coef, &CONSTANT_COEFFICIENTS)))
         return;
     char json[4096];
     skin_render_summary_t s_hom, s_uv;
@@ -370,7 +276,7 @@ static void test_uv_matches_homogeneous(void)
     snprintf(json, sizeof json, UV_SCENE, "28", "1.5, 1.5, 1.5", "uv", "uv_constant.exr", "", 48);
     skin_film_t *uv = render(json, &s_uv);
     if (hom && uv) {
-        agreement_t g = compare_blocks(uv, hom, 4, 0.0);
+        skin_fixture_agreement_t g = skin_fixture_compare_blocks(uv, hom, 4, 0.0);
         note_agreement("uv vs homogeneous (constant texture)", &g);
         SKIN_CHECK(g.compared > 20);
         SKIN_CHECK(g.bad <= g.compared / 50);
@@ -408,12 +314,12 @@ static int test_spp(int fallback)
 static void test_uv_matches_voxel(void)
 {
     char obj[1024], coef[1024], flipped[1024], vdb[1024];
-    snprintf(obj, sizeof obj, "%s/uv_sphere.obj", tmp_dir());
-    snprintf(coef, sizeof coef, "%s/uv_freckles.exr", tmp_dir());
-    snprintf(flipped, sizeof flipped, "%s/uv_freckles_flipped.exr", tmp_dir());
-    snprintf(vdb, sizeof vdb, "%s/uv_sphere.vdb", tmp_dir());
-    if (!SKIN_CHECK(write_sphere_obj(obj)) || !SKIN_CHECK(write_coefficients(coef, 1)) ||
-        !SKIN_CHECK(write_coefficients(flipped, 2)))
+    skin_fixture_tmp_path(obj, sizeof obj, "uv_sphere.obj");
+    skin_fixture_tmp_path(coef, sizeof coef, "uv_freckles.exr");
+    skin_fixture_tmp_path(flipped, sizeof flipped, "uv_freckles_flipped.exr");
+    skin_fixture_tmp_path(vdb, sizeof vdb, "uv_sphere.vdb");
+    if (!SKIN_CHECK(skin_fixture_sphere_obj_write(obj, SPHERE_BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA)) ||
+        !SKIN_CHECK(write_freckles(coef, 0)) || !SKIN_CHECK(write_freckles(flipped, 1)))
         return;
     skin_context_t ctx = {0};
     ctx.quiet = 1;
@@ -440,8 +346,8 @@ static void test_uv_matches_voxel(void)
     snprintf(json, sizeof json, UV_SCENE, "16", "0, 0, 0", "uv", "uv_freckles_flipped.exr", UV_VOLUME, spp);
     skin_film_t *wrong = render(json, &s_wrong);
     if (vox && uv && wrong) {
-        agreement_t g = compare_blocks(uv, vox, 8, UV_VOXEL_BIAS);
-        agreement_t gw = compare_blocks(wrong, vox, 8, UV_VOXEL_BIAS);
+        skin_fixture_agreement_t g = skin_fixture_compare_blocks(uv, vox, 8, UV_VOXEL_BIAS);
+        skin_fixture_agreement_t gw = skin_fixture_compare_blocks(wrong, vox, 8, UV_VOXEL_BIAS);
         SKIN_NOTE("%d spp, bias bound %.1f %%", spp, 100.0 * UV_VOXEL_BIAS);
         note_agreement("uv vs voxel", &g);
         note_agreement("uv (texture v flipped) vs voxel", &gw);

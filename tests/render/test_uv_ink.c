@@ -32,6 +32,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fixtures.h"
 #include "harness.h"
 #include "skin/camera.h"
 #include "skin/image.h"
@@ -53,35 +54,9 @@ static const double FAR_U = 0.0318, FAR_V = 0.0637; /* "far" in the renders: 8 m
 static const float CAMERA_FROM[3] = {0.4357787f, 0.0f, 4.9809735f}; /* distance 5 toward u = 0.486, v = 0.5 */
 #define CAMERA_FOV 24.5f
 
-static const char *tmp_dir(void)
-{
-    const char *t = getenv("SKIN_TEST_TMP");
-    return t && t[0] ? t : "/tmp";
-}
-
-static void tmp_path(char *buf, size_t size, const char *name)
-{
-    snprintf(buf, size, "%s/%s", tmp_dir(), name);
-}
-
 static int write_sphere_obj(const char *path)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    int lon = 2 * BANDS;
-    for (int i = 0; i <= BANDS; ++i)
-        for (int j = 0; j <= lon; ++j) {
-            double th = PI_D * i / BANDS, ph = 2.0 * PI_D * j / lon;
-            fprintf(f, "v %.9f %.9f %.9f\nvt %.9f %.9f\n", sin(th) * sin(ph), cos(th), -sin(th) * cos(ph),
-                    (double)j / lon, 1.0 - (double)i / BANDS);
-        }
-    for (int i = 0; i < BANDS; ++i)
-        for (int j = 0; j < lon; ++j) {
-            int a = i * (lon + 1) + j + 1, b = a + 1, c = a + lon + 1, d = c + 1;
-            fprintf(f, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, c, c, b, b, b, b, c, c, d, d);
-        }
-    return fclose(f) == 0;
+    return skin_fixture_sphere_obj_write(path, BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA);
 }
 
 static int in_square(double u, double v)
@@ -164,7 +139,7 @@ static int fixture_make(sphere_fixture_t *f, double a, double b)
     skin_context_t ctx = {0};
     ctx.quiet = 1;
     char obj[1024];
-    tmp_path(obj, sizeof obj, "uv_ink_sphere.obj");
+    skin_fixture_tmp_path(obj, sizeof obj, "uv_ink_sphere.obj");
     f->device = rtcNewDevice(NULL);
     texture_spec_t plain = {0, 0, 0, 0, 0}, inked = {1, a, b, 0, 0};
     skin_uv_params_t p = skin_uv_params_default();
@@ -405,7 +380,7 @@ static skin_result_t try_build(const sphere_fixture_t *f, const texture_spec_t *
     p.dermis_depth_mm = 2.0;
     p.thickness_mm = thickness_mm;
     char log[1024];
-    tmp_path(log, sizeof log, "uv_ink_notes.txt");
+    skin_fixture_tmp_path(log, sizeof log, "uv_ink_notes.txt");
     fflush(stderr);
     int saved = dup(2), fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0600);
     if (fd >= 0)
@@ -496,27 +471,11 @@ static skin_film_t *render(const char *mode, const char *media, int seed)
     char json[4096];
     snprintf(json, sizeof json, INK_SCENE, CAMERA_FROM[0], CAMERA_FROM[1], CAMERA_FROM[2], CAMERA_FOV, RES, RES,
              mode, media, render_spp(), seed);
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_scene_desc_t scene;
+    skin_fixture_render_options_t how = {.name = "uv_ink.json", .threads = 2, .estimator = -1};
     skin_film_t *film = NULL;
-    if (!SKIN_CHECK(skin_scene_parse(&ctx, "uv_ink.json", tmp_dir(), json, &scene) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
-        return NULL;
-    }
-    skin_render_options_t opt = skin_render_options_default();
-    opt.threads = 2;
-    skin_render_t *r = NULL;
     skin_render_summary_t summary;
-    if (SKIN_CHECK(skin_render_create(&ctx, &scene, &opt, &r) == SKIN_OK) &&
-        SKIN_CHECK(skin_film_create(&ctx, scene.camera.width_px, scene.camera.height_px, NULL, &film) == SKIN_OK)) {
-        SKIN_CHECK(skin_render_run(&ctx, r, film, &summary) == SKIN_OK);
+    if (SKIN_CHECK(skin_fixture_render(json, &how, &film, &summary) == SKIN_OK))
         SKIN_CHECK(summary.stats.leaks == 0);
-    } else {
-        SKIN_NOTE("%s", ctx.message);
-    }
-    skin_render_destroy(&r);
-    skin_scene_desc_destroy(&scene);
     return film;
 }
 
@@ -549,18 +508,6 @@ static int block_class(const skin_camera_t *cam, int bx, int by)
     return cls;
 }
 
-/* Block sums of channel c of film f and their variance. */
-static void block_sum(const skin_film_t *f, int bx, int by, int c, double *sum, double *var)
-{
-    *sum = 0.0, *var = 0.0;
-    for (int y = by; y < by + BLOCK; ++y)
-        for (int x = bx; x < bx + BLOCK; ++x) {
-            skin_film_estimate_t e;
-            skin_film_estimate(f, x, y, &e);
-            *sum += e.beauty[c], *var += e.variance[c];
-        }
-}
-
 /*
  * uv vs voxel over the square, relative: the plain modes differ by up to 2 % per block
  * (test_uv's bound), and the ink band differs: uv reads depth from the tangent plane of the
@@ -575,10 +522,10 @@ static void block_sum(const skin_film_t *f, int bx, int by, int c, double *sum, 
 static void test_ink_renders(void)
 {
     char obj[1024], plain[1024], inked[1024], vdb[1024];
-    tmp_path(obj, sizeof obj, "uv_ink_sphere.obj");
-    tmp_path(plain, sizeof plain, "uv_ink_plain.exr");
-    tmp_path(inked, sizeof inked, "uv_ink_tattoo.exr");
-    tmp_path(vdb, sizeof vdb, "uv_ink_tattoo.vdb");
+    skin_fixture_tmp_path(obj, sizeof obj, "uv_ink_sphere.obj");
+    skin_fixture_tmp_path(plain, sizeof plain, "uv_ink_plain.exr");
+    skin_fixture_tmp_path(inked, sizeof inked, "uv_ink_tattoo.exr");
+    skin_fixture_tmp_path(vdb, sizeof vdb, "uv_ink_tattoo.vdb");
     skin_context_t ctx = {0};
     ctx.quiet = 1;
     skin_image_t a = {0}, b = {0};
@@ -619,9 +566,9 @@ static void test_ink_renders(void)
                 ink_blocks += cls == PIXEL_INK;
                 for (int c = 0; c < 3; ++c) {
                     double s[3], var[3];
-                    block_sum(uv_plain, bx, by, c, &s[0], &var[0]);
-                    block_sum(uv_ink, bx, by, c, &s[1], &var[1]);
-                    block_sum(vox_ink, bx, by, c, &s[2], &var[2]);
+                    skin_fixture_block_sum(uv_plain, bx, by, BLOCK, c, &s[0], &var[0]);
+                    skin_fixture_block_sum(uv_ink, bx, by, BLOCK, c, &s[1], &var[1]);
+                    skin_fixture_block_sum(vox_ink, bx, by, BLOCK, c, &s[2], &var[2]);
                     double sigma = sqrt(var[0] + var[1]);
                     if (cls == PIXEL_INK) {
                         darker += c < 2 && s[0] - s[1] > 4.0 * sigma;
@@ -666,7 +613,7 @@ static void remove_fixtures(void)
                            "uv_ink_tattoo.nvdb", "uv_ink_tattoo.nvdb.json"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
         char path[1100];
-        tmp_path(path, sizeof path, files[i]);
+        skin_fixture_tmp_path(path, sizeof path, files[i]);
         remove(path);
     }
 }

@@ -17,12 +17,10 @@
  */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
+#include "fixtures.h"
 #include "harness.h"
 #include "skin/camera.h"
-#include "skin/image.h"
 #include "skin/render.h"
 #include "skin/voxelize.h"
 
@@ -40,32 +38,6 @@ static const double FAR_U = 0.0318, FAR_V = 0.0637; /* "far": 8 mm outside the s
 static const float CAMERA_FROM[3] = {0.4357787f, 0.0f, 4.9809735f}; /* distance 5 toward u = 0.486, v = 0.5 */
 #define CAMERA_FOV 24.5f
 
-static const char *tmp_dir(void)
-{
-    const char *t = getenv("SKIN_TEST_TMP");
-    return t && t[0] ? t : "/tmp";
-}
-
-static int write_sphere_obj(const char *path)
-{
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    int lon = 2 * BANDS;
-    for (int i = 0; i <= BANDS; ++i)
-        for (int j = 0; j <= lon; ++j) {
-            double th = PI_D * i / BANDS, ph = 2.0 * PI_D * j / lon;
-            fprintf(f, "v %.9f %.9f %.9f\nvt %.9f %.9f\n", sin(th) * sin(ph), cos(th), -sin(th) * cos(ph),
-                    (double)j / lon, 1.0 - (double)i / BANDS);
-        }
-    for (int i = 0; i < BANDS; ++i)
-        for (int j = 0; j < lon; ++j) {
-            int a = i * (lon + 1) + j + 1, b = a + 1, c = a + lon + 1, d = c + 1;
-            fprintf(f, "f %d/%d %d/%d %d/%d\nf %d/%d %d/%d %d/%d\n", a, a, c, c, b, b, b, b, c, c, d, d);
-        }
-    return fclose(f) == 0;
-}
-
 static int in_square(double u, double v)
 {
     return u > INK_U[0] && u < INK_U[1] && v > INK_V[0] && v < INK_V[1];
@@ -74,25 +46,11 @@ static int in_square(double u, double v)
 /* Constant fractions, and with `ink` the square of ink and its depth band. */
 static int write_coefficients(const char *path, int ink)
 {
-    skin_context_t ctx = {0};
-    const char *names[6] = {"melanin", "blend", "hemoglobin", "ink_r", "ink_g", "ink_b"};
-    skin_image_t img = {0};
-    int w = 256, h = 128, channels = ink ? 6 : 3;
-    if (skin_image_create(&ctx, &img, w, h, channels, names) != SKIN_OK)
-        return 0;
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            float *p = skin_image_pixel(&img, x, y);
-            p[0] = 0.02f, p[1] = 0.6f, p[2] = 0.01f;
-            int inside = in_square((x + 0.5) / w, 1.0 - (y + 0.5) / h);
-            for (int c = 3; c < channels; ++c)
-                p[c] = inside ? (float)INK_MUA[c - 3] : 0.0f;
-        }
-    int ok = !ink || (skin_image_set_double(&ctx, &img, "ink_depth_min_mm", 0.12) == SKIN_OK &&
-                      skin_image_set_double(&ctx, &img, "ink_depth_max_mm", 0.9) == SKIN_OK);
-    ok = ok && skin_image_write_exr(&ctx, &img, path, NULL) == SKIN_OK;
-    skin_image_destroy(&img);
-    return ok;
+    skin_fixture_coefficients_t spec = {.width = 256, .height = 128, .melanin = 0.02, .blend = 0.6,
+                                        .hemoglobin = 0.01, .ink = ink, .ink_u = {INK_U[0], INK_U[1]},
+                                        .ink_v = {INK_V[0], INK_V[1]}, .ink_mua = {INK_MUA[0], INK_MUA[1], INK_MUA[2]},
+                                        .ink_depth_mm = {0.12, 0.9}};
+    return skin_fixture_coefficients_write(path, &spec);
 }
 
 static int voxelize(const char *obj, const char *coef, const char *vdb)
@@ -125,25 +83,10 @@ static skin_film_t *render(const char *volume, int seed)
     char json[4096];
     snprintf(json, sizeof json, INK_SCENE, CAMERA_FROM[0], CAMERA_FROM[1], CAMERA_FROM[2], CAMERA_FOV, RES, RES,
              volume, SPP, seed);
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_scene_desc_t scene;
+    skin_fixture_render_options_t how = {.name = "ink.json", .threads = 2, .estimator = -1};
     skin_film_t *film = NULL;
-    if (!SKIN_CHECK(skin_scene_parse(&ctx, "ink.json", tmp_dir(), json, &scene) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
-        return NULL;
-    }
-    skin_render_options_t opt = skin_render_options_default();
-    opt.threads = 2;
-    skin_render_t *r = NULL;
     skin_render_summary_t summary;
-    if (SKIN_CHECK(skin_render_create(&ctx, &scene, &opt, &r) == SKIN_OK) &&
-        SKIN_CHECK(skin_film_create(&ctx, scene.camera.width_px, scene.camera.height_px, NULL, &film) == SKIN_OK))
-        SKIN_CHECK(skin_render_run(&ctx, r, film, &summary) == SKIN_OK);
-    else
-        SKIN_NOTE("%s", ctx.message);
-    skin_render_destroy(&r);
-    skin_scene_desc_destroy(&scene);
+    SKIN_CHECK(skin_fixture_render(json, &how, &film, &summary) == SKIN_OK);
     return film;
 }
 
@@ -181,12 +124,13 @@ static int pixel_class(const skin_camera_t *cam, int x, int y)
 static void test_ink_darkens_only_the_square(void)
 {
     char obj[1024], plain[1024], inked[1024], vdb_plain[1024], vdb_ink[1024];
-    snprintf(obj, sizeof obj, "%s/ink_sphere.obj", tmp_dir());
-    snprintf(plain, sizeof plain, "%s/ink_plain_coef.exr", tmp_dir());
-    snprintf(inked, sizeof inked, "%s/ink_coef.exr", tmp_dir());
-    snprintf(vdb_plain, sizeof vdb_plain, "%s/ink_plain.vdb", tmp_dir());
-    snprintf(vdb_ink, sizeof vdb_ink, "%s/ink_tattoo.vdb", tmp_dir());
-    if (!SKIN_CHECK(write_sphere_obj(obj) && write_coefficients(plain, 0) && write_coefficients(inked, 1)) ||
+    skin_fixture_tmp_path(obj, sizeof obj, "ink_sphere.obj");
+    skin_fixture_tmp_path(plain, sizeof plain, "ink_plain_coef.exr");
+    skin_fixture_tmp_path(inked, sizeof inked, "ink_coef.exr");
+    skin_fixture_tmp_path(vdb_plain, sizeof vdb_plain, "ink_plain.vdb");
+    skin_fixture_tmp_path(vdb_ink, sizeof vdb_ink, "ink_tattoo.vdb");
+    if (!SKIN_CHECK(skin_fixture_sphere_obj_write(obj, BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA) &&
+                    write_coefficients(plain, 0) && write_coefficients(inked, 1)) ||
         !SKIN_CHECK(voxelize(obj, plain, vdb_plain) && voxelize(obj, inked, vdb_ink)))
         return;
     /* Different seeds: the two images are independent, so their variances add. */
@@ -210,14 +154,9 @@ static void test_ink_darkens_only_the_square(void)
             if (cls == PIXEL_MIXED)
                 continue;
             for (int c = 0; c < 3; ++c) {
-                double sa = 0, sb = 0, va = 0, vb = 0;
-                for (int y = by; y < by + BLOCK; ++y)
-                    for (int x = bx; x < bx + BLOCK; ++x) {
-                        skin_film_estimate_t ea, eb;
-                        skin_film_estimate(a, x, y, &ea);
-                        skin_film_estimate(b, x, y, &eb);
-                        sa += ea.beauty[c], sb += eb.beauty[c], va += ea.variance[c], vb += eb.variance[c];
-                    }
+                double sa, sb, va, vb;
+                skin_fixture_block_sum(a, bx, by, BLOCK, c, &sa, &va);
+                skin_fixture_block_sum(b, bx, by, BLOCK, c, &sb, &vb);
                 double sigma = sqrt(va + vb);
                 if (cls == PIXEL_INK) {
                     ink_blocks += c == 0;
@@ -253,7 +192,7 @@ static void remove_fixtures(void)
                            "ink_plain.nvdb.json", "ink_tattoo.vdb", "ink_tattoo.nvdb", "ink_tattoo.nvdb.json"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
         char path[1100];
-        snprintf(path, sizeof path, "%s/%s", tmp_dir(), files[i]);
+        skin_fixture_tmp_path(path, sizeof path, files[i]);
         remove(path);
     }
 }
