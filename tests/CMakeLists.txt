@@ -148,10 +148,10 @@ endif()
 # --- pipeline (end)
 
 # --- tests: fixtures (begin)
-# tests/fixtures.c: the scene files, render call and film comparisons the render tests share.
+# tests/fixtures.c: the scene files, voxelize and render calls and film comparisons the render tests share.
 add_library(skin_test_fixtures STATIC fixtures.c)
 target_include_directories(skin_test_fixtures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(skin_test_fixtures PUBLIC skin_render)
+target_link_libraries(skin_test_fixtures PUBLIC skin_render skin_voxelize)
 foreach(t test_render test_trends test_voxel_render test_voxel_ink test_voxel_ink_render test_uv test_uv_ink)
   target_link_libraries(${t} PRIVATE skin_test_fixtures)
 endforeach()

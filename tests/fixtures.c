@@ -13,6 +13,7 @@
 
 #include "skin/image.h"
 #include "skin/scene.h"
+#include "skin/voxelize.h"
 
 #define FIXTURE_PI 3.14159265358979323846
 
@@ -28,6 +29,14 @@ char *skin_fixture_tmp_path(char *buf, size_t size, const char *name)
 {
     snprintf(buf, size, "%s/%s", skin_fixture_tmp_dir(), name);
     return buf;
+}
+
+void skin_fixture_tmp_remove(const char *const *names, size_t count)
+{
+    for (size_t i = 0; i < count; ++i) {
+        char path[4096];
+        remove(skin_fixture_tmp_path(path, sizeof path, names[i]));
+    }
 }
 
 int skin_fixture_sphere_obj_write(const char *path, int bands, double radius, skin_fixture_poles_t poles)
@@ -54,9 +63,24 @@ int skin_fixture_sphere_obj_write(const char *path, int bands, double radius, sk
     return fclose(f) == 0;
 }
 
-static int in_ink_square(const skin_fixture_coefficients_t *spec, double u, double v)
+int skin_fixture_uv_square_contains(const skin_fixture_uv_square_t *square, double u, double v)
 {
-    return u > spec->ink_u[0] && u < spec->ink_u[1] && v > spec->ink_v[0] && v < spec->ink_v[1];
+    return u > square->u[0] && u < square->u[1] && v > square->v[0] && v < square->v[1];
+}
+
+int skin_fixture_uv_square_beyond(const skin_fixture_uv_square_t *square, double u, double v, double margin_u,
+                                  double margin_v)
+{
+    return u < square->u[0] - margin_u || u > square->u[1] + margin_u || v < square->v[0] - margin_v ||
+           v > square->v[1] + margin_v;
+}
+
+void skin_fixture_sphere_uv(skin_vec3_t p, double *u, double *v)
+{
+    double len = sqrt((double)p.x * p.x + (double)p.y * p.y + (double)p.z * p.z);
+    *u = atan2(p.x, -p.z) / (2.0 * FIXTURE_PI);
+    *u += *u < 0.0 ? 1.0 : 0.0;
+    *v = 1.0 - acos(fmax(-1.0, fmin(1.0, p.y / len))) / FIXTURE_PI;
 }
 
 int skin_fixture_coefficients_write(const char *path, const skin_fixture_coefficients_t *spec)
@@ -71,7 +95,8 @@ int skin_fixture_coefficients_write(const char *path, const skin_fixture_coeffic
         for (int x = 0; x < w; ++x) {
             float *p = skin_image_pixel(&img, x, y);
             p[0] = (float)spec->melanin, p[1] = (float)spec->blend, p[2] = (float)spec->hemoglobin;
-            int inside = spec->ink && in_ink_square(spec, (x + 0.5) / w, 1.0 - (y + 0.5) / h);
+            int inside = spec->ink && skin_fixture_uv_square_contains(&spec->ink_square, (x + 0.5) / w,
+                                                                      1.0 - (y + 0.5) / h);
             for (int c = 3; c < channels; ++c)
                 p[c] = inside ? (float)spec->ink_mua[c - 3] : 0.0f;
         }
@@ -96,6 +121,26 @@ int skin_fixture_coefficients_write_procedural(const char *path, int width, int 
     int ok = skin_image_write_exr(&ctx, &img, path, NULL) == SKIN_OK;
     skin_image_destroy(&img);
     return ok;
+}
+
+skin_result_t skin_fixture_voxelize(const char *mesh, const char *coefficients, const char *output,
+                                    const skin_fixture_voxelize_options_t *options)
+{
+    skin_context_t ctx = {0};
+    ctx.quiet = 1;
+    skin_voxelize_options_t vo = skin_voxelize_options_default();
+    vo.mesh_path = mesh;
+    vo.coefficients_path = coefficients;
+    vo.output_path = output;
+    vo.unit_mm = options->unit_mm;
+    vo.voxel_mm = options->voxel_mm;
+    vo.dermis_voxel_mm = options->dermis_voxel_mm;
+    if (options->dermis_depth_mm > 0.0)
+        vo.dermis_depth_mm = options->dermis_depth_mm;
+    skin_result_t rc = skin_voxelize_run(&ctx, &vo, NULL);
+    if (rc != SKIN_OK)
+        fprintf(stderr, "  note: %s\n", ctx.message);
+    return rc;
 }
 
 /* ---------------------------------------------------------------- renders */
@@ -188,4 +233,35 @@ void skin_fixture_window_mean(const skin_film_t *film, int x0, int y0, int x1, i
         }
     *mean = sum / n;
     *err = sqrt(var) / n;
+}
+
+/* Where film point (fx, fy) lands: on the square, far from it (or off the sphere), or between. */
+static skin_fixture_block_class_t point_class(const skin_camera_t *cam, const skin_fixture_uv_square_t *square,
+                                              double far_u, double far_v, float fx, float fy)
+{
+    skin_vec3_t o, d;
+    skin_camera_ray(cam, fx, fy, &o, &d);
+    double b = skin_vec3_dot(o, d), c = skin_vec3_dot(o, o) - 1.0, disc = b * b - c;
+    if (disc <= 0.0)
+        return SKIN_FIXTURE_BLOCK_FAR; /* misses the sphere: the sky */
+    double t = -b - sqrt(disc), u, v;
+    skin_fixture_sphere_uv(skin_vec3((float)(o.x + t * d.x), (float)(o.y + t * d.y), (float)(o.z + t * d.z)), &u, &v);
+    if (skin_fixture_uv_square_contains(square, u, v))
+        return SKIN_FIXTURE_BLOCK_INSIDE;
+    return skin_fixture_uv_square_beyond(square, u, v, far_u, far_v) ? SKIN_FIXTURE_BLOCK_FAR
+                                                                      : SKIN_FIXTURE_BLOCK_MIXED;
+}
+
+skin_fixture_block_class_t skin_fixture_sphere_block_class(const skin_camera_t *cam,
+                                                           const skin_fixture_uv_square_t *square, double far_u,
+                                                           double far_v, int x0, int y0, int n)
+{
+    static const float at[5][2] = {{0.0f, 0.0f}, {1.0f, 0.0f}, {0.0f, 1.0f}, {1.0f, 1.0f}, {0.5f, 0.5f}};
+    skin_fixture_block_class_t cls = point_class(cam, square, far_u, far_v, (float)x0, (float)y0);
+    for (int y = y0; y < y0 + n; ++y)
+        for (int x = x0; x < x0 + n; ++x)
+            for (int k = 0; k < 5; ++k)
+                if (point_class(cam, square, far_u, far_v, (float)x + at[k][0], (float)y + at[k][1]) != cls)
+                    return SKIN_FIXTURE_BLOCK_MIXED;
+    return cls;
 }

@@ -8,22 +8,27 @@
  *     split as a file would have it), coefficient textures as EXR (SPEC §7: melanin,
  *     blend, hemoglobin, optionally ink_r, ink_g, ink_b in mm⁻¹ with the band attributes
  *     ink_depth_min_mm / ink_depth_max_mm of skin/edit.h);
+ *   - grids: skinvdb voxelize's run on those files;
  *   - renders: a scene given as JSON text into a new film;
  *   - films: block sums, the 4σ comparison of two films per n × n block and channel (σ
  *     from both films' variances, so the films must be independent: different seeds or
- *     modes), the mean of a window with its standard error.
+ *     modes), the mean of a window with its standard error, and which blocks of a frame
+ *     see only a UV square of the unit sphere or only what lies far from it.
  *
  * Nothing here asserts: the harness (harness.h) counts checks per test file, so these
- * functions return what happened and the tests check it. Files are written whole or the
- * function returns 0; films returned are the caller's (skin_film_destroy).
+ * functions return what happened (writers 1 when the file was written, voxelize and render
+ * a result code, their message printed as a test note) and the tests check it. Films
+ * returned are the caller's (skin_film_destroy).
  */
 #ifndef SKIN_TEST_FIXTURES_H
 #define SKIN_TEST_FIXTURES_H
 
 #include <stddef.h>
 
+#include "skin/camera.h"
 #include "skin/film.h"
 #include "skin/render.h"
+#include "skin/vecmath.h"
 
 /* ---------------------------------------------------------------- files */
 
@@ -32,6 +37,9 @@ const char *skin_fixture_tmp_dir(void);
 
 /* "<tmp dir>/<name>" into buf (truncated to size); returns buf. */
 char *skin_fixture_tmp_path(char *buf, size_t size, const char *name);
+
+/* Remove "<tmp dir>/<name>" for each of the count names (those not there are no error). */
+void skin_fixture_tmp_remove(const char *const *names, size_t count);
 
 /* The triangles at the poles, where one edge of each band's quad has zero length. */
 typedef enum skin_fixture_poles {
@@ -43,14 +51,31 @@ typedef enum skin_fixture_poles {
  * (scene units) centred at the origin, as OBJ text with v/vt faces. Returns 1 written. */
 int skin_fixture_sphere_obj_write(const char *path, int bands, double radius, skin_fixture_poles_t poles);
 
+/* A rectangle of texture space: u in (u[0], u[1]), v in (v[0], v[1]), open. */
+typedef struct skin_fixture_uv_square {
+    double u[2], v[2];
+} skin_fixture_uv_square_t;
+
+/* 1 when (u, v) lies inside the square. */
+int skin_fixture_uv_square_contains(const skin_fixture_uv_square_t *square, double u, double v);
+
+/* 1 when (u, v) lies outside the square by more than margin_u in u or margin_v in v
+ * (negative margins: inside it by more than that). */
+int skin_fixture_uv_square_beyond(const skin_fixture_uv_square_t *square, double u, double v, double margin_u,
+                                  double margin_v);
+
+/* The UV of the point of the unit UV sphere above p (its radial projection), as the OBJ of
+ * skin_fixture_sphere_obj_write maps it: u = atan2(x, -z) / 2π in [0, 1), v = 1 - θ / π. */
+void skin_fixture_sphere_uv(skin_vec3_t p, double *u, double *v);
+
 /* A coefficient texture of constant fractions, optionally with a square of ink. */
 typedef struct skin_fixture_coefficients {
-    int width, height;                 /* texels */
-    double melanin, blend, hemoglobin; /* the fractions in every texel */
-    int ink;                           /* 1: ink_r, ink_g, ink_b channels and the band attributes */
-    double ink_u[2], ink_v[2];         /* the inked square: texel centres with u, v strictly inside */
-    double ink_mua[3];                 /* mm⁻¹ in R, G, B inside the square (0 outside) */
-    double ink_depth_mm[2];            /* ink_depth_min_mm, ink_depth_max_mm */
+    int width, height;                   /* texels */
+    double melanin, blend, hemoglobin;   /* the fractions in every texel */
+    int ink;                             /* 1: ink_r, ink_g, ink_b channels and the band attributes */
+    skin_fixture_uv_square_t ink_square; /* the texel centres inked */
+    double ink_mua[3];                   /* mm⁻¹ in R, G, B inside the square (0 outside) */
+    double ink_depth_mm[2];              /* ink_depth_min_mm, ink_depth_max_mm */
 } skin_fixture_coefficients_t;
 
 /* Write `spec` as an EXR. Returns 1 written. */
@@ -64,6 +89,20 @@ typedef void (*skin_fixture_texel_fn)(double u, double v, const void *user, floa
  * written. */
 int skin_fixture_coefficients_write_procedural(const char *path, int width, int height, skin_fixture_texel_fn texel,
                                                const void *user);
+
+/* Grid sizes for skin_fixture_voxelize: unit_mm, voxel_mm and dermis_voxel_mm as in
+ * skin_voxelize_options_t (voxel sizes 0: its defaults); dermis_depth_mm 0: its default. */
+typedef struct skin_fixture_voxelize_options {
+    double unit_mm;         /* millimetres per scene unit */
+    double voxel_mm;        /* shell voxels */
+    double dermis_voxel_mm; /* hemoglobin band voxels */
+    double dermis_depth_mm; /* D */
+} skin_fixture_voxelize_options_t;
+
+/* skin_voxelize_run from mesh and coefficient files to output ("<base>.vdb", with
+ * <base>.nvdb and its sidecar beside it). On failure the message is printed as a test note. */
+skin_result_t skin_fixture_voxelize(const char *mesh, const char *coefficients, const char *output,
+                                    const skin_fixture_voxelize_options_t *options);
 
 /* ---------------------------------------------------------------- renders */
 
@@ -116,5 +155,19 @@ typedef enum skin_fixture_estimate {
  * error sqrt(Σ variance) / pixels, from the per-pixel estimates. */
 void skin_fixture_window_mean(const skin_film_t *film, int x0, int y0, int x1, int y1, int c,
                               skin_fixture_estimate_t what, double *mean, double *err);
+
+/* What an n × n pixel block sees of a UV square on the unit sphere. */
+typedef enum skin_fixture_block_class {
+    SKIN_FIXTURE_BLOCK_MIXED = 0, /* some of both, or sphere near the square */
+    SKIN_FIXTURE_BLOCK_INSIDE,    /* the square only */
+    SKIN_FIXTURE_BLOCK_FAR        /* sphere beyond the far margins and the sky only */
+} skin_fixture_block_class_t;
+
+/* The class of the block at full-frame pixel (x0, y0): the one every pixel's corners and
+ * centre have (the camera ray's analytic hit on the unit sphere, its UV from
+ * skin_fixture_sphere_uv), else mixed. */
+skin_fixture_block_class_t skin_fixture_sphere_block_class(const skin_camera_t *cam,
+                                                           const skin_fixture_uv_square_t *square, double far_u,
+                                                           double far_v, int x0, int y0, int n);
 
 #endif

@@ -69,8 +69,9 @@ static int ink_square(double u, double v, double margin)
 static int write_texture(const char *path)
 {
     skin_fixture_coefficients_t spec = {.width = TEX_W, .height = TEX_H, .melanin = MELANIN, .blend = BLEND,
-                                        .hemoglobin = HEMOGLOBIN, .ink = 1, .ink_u = {INK_U[0], INK_U[1]},
-                                        .ink_v = {INK_V[0], INK_V[1]}, .ink_mua = {INK_MUA[0], INK_MUA[1], INK_MUA[2]},
+                                        .hemoglobin = HEMOGLOBIN, .ink = 1,
+                                        .ink_square = {{INK_U[0], INK_U[1]}, {INK_V[0], INK_V[1]}},
+                                        .ink_mua = {INK_MUA[0], INK_MUA[1], INK_MUA[2]},
                                         .ink_depth_mm = {INK_A_MM, INK_B_MM}};
     return skin_fixture_coefficients_write(path, &spec);
 }
@@ -86,20 +87,8 @@ static int fixture_make(void)
     snprintf(sidecar_, sizeof sidecar_, "%s/sphere.nvdb.json", dir_);
     if (!skin_fixture_sphere_obj_write(obj_, BANDS, 1.0, SKIN_FIXTURE_POLES_FANS) || !write_texture(coef_))
         return 0;
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_voxelize_options_t o = skin_voxelize_options_default();
-    o.mesh_path = obj_;
-    o.coefficients_path = coef_;
-    o.output_path = vdb_;
-    o.unit_mm = UNIT_MM;
-    o.voxel_mm = VOXEL_MM;
-    o.dermis_voxel_mm = 0.4;
-    if (skin_voxelize_run(&ctx, &o, NULL) != SKIN_OK) {
-        fprintf(stderr, "  voxelize: %s\n", ctx.message);
-        return 0;
-    }
-    return 1;
+    skin_fixture_voxelize_options_t grid = {.unit_mm = UNIT_MM, .voxel_mm = VOXEL_MM, .dermis_voxel_mm = 0.4};
+    return skin_fixture_voxelize(obj_, coef_, vdb_, &grid) == SKIN_OK;
 }
 
 static void fixture_remove(void)

@@ -321,19 +321,9 @@ static void test_uv_matches_voxel(void)
     if (!SKIN_CHECK(skin_fixture_sphere_obj_write(obj, SPHERE_BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA)) ||
         !SKIN_CHECK(write_freckles(coef, 0)) || !SKIN_CHECK(write_freckles(flipped, 1)))
         return;
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_voxelize_options_t vo = skin_voxelize_options_default();
-    vo.mesh_path = obj;
-    vo.coefficients_path = coef;
-    vo.output_path = vdb;
-    vo.unit_mm = 10.0;
-    vo.voxel_mm = 0.2;
-    vo.dermis_depth_mm = 2.0;
-    if (!SKIN_CHECK(skin_voxelize_run(&ctx, &vo, NULL) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
+    skin_fixture_voxelize_options_t grid = {.unit_mm = 10.0, .voxel_mm = 0.2, .dermis_depth_mm = 2.0};
+    if (!SKIN_CHECK(skin_fixture_voxelize(obj, coef, vdb, &grid) == SKIN_OK))
         return;
-    }
     int spp = test_spp(256);
     char json[4096];
     skin_render_summary_t s_vox, s_uv, s_wrong;

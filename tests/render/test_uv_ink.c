@@ -48,7 +48,7 @@
 #define RES 64
 #define BLOCK 8
 
-static const double INK_U[2] = {0.2778, 0.4722}, INK_V[2] = {0.3056, 0.6944}; /* ±35° about u = 0.375 */
+static const skin_fixture_uv_square_t INK = {{0.2778, 0.4722}, {0.3056, 0.6944}}; /* ±35° about u = 0.375 */
 static const double INK_MUA[3] = {1.5, 4.0, 6.0};
 static const double FAR_U = 0.0318, FAR_V = 0.0637; /* "far" in the renders: 8 mm outside the square */
 static const float CAMERA_FROM[3] = {0.4357787f, 0.0f, 4.9809735f}; /* distance 5 toward u = 0.486, v = 0.5 */
@@ -57,26 +57,6 @@ static const float CAMERA_FROM[3] = {0.4357787f, 0.0f, 4.9809735f}; /* distance 
 static int write_sphere_obj(const char *path)
 {
     return skin_fixture_sphere_obj_write(path, BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA);
-}
-
-static int in_square(double u, double v)
-{
-    return u > INK_U[0] && u < INK_U[1] && v > INK_V[0] && v < INK_V[1];
-}
-
-/* Distance of (u, v) outside the square in u and v (0 inside along that axis). */
-static int off_square(double u, double v, double margin_u, double margin_v)
-{
-    return u < INK_U[0] - margin_u || u > INK_U[1] + margin_u || v < INK_V[0] - margin_v || v > INK_V[1] + margin_v;
-}
-
-/* UV of the sphere point above p (the radial projection), as the mesh maps it. */
-static void sphere_uv(skin_vec3_t p, double *u, double *v)
-{
-    double len = sqrt((double)p.x * p.x + (double)p.y * p.y + (double)p.z * p.z);
-    *u = atan2(p.x, -p.z) / (2.0 * PI_D);
-    *u += *u < 0.0 ? 1.0 : 0.0;
-    *v = 1.0 - acos(fmax(-1.0, fmin(1.0, p.y / len))) / PI_D;
 }
 
 /*
@@ -109,7 +89,7 @@ static int make_texture(const texture_spec_t *spec, skin_image_t *img)
         for (int x = 0; x < w; ++x) {
             float *p = skin_image_pixel(img, x, y);
             p[0] = 0.02f, p[1] = 0.6f, p[2] = 0.01f;
-            int inside = in_square((x + 0.5) / w, 1.0 - (y + 0.5) / h);
+            int inside = skin_fixture_uv_square_contains(&INK, (x + 0.5) / w, 1.0 - (y + 0.5) / h);
             for (int k = 0; k < inks; ++k)
                 p[3 + k] = inside ? (float)INK_MUA[k] : 0.0f;
             if (spec->thickness)
@@ -226,8 +206,8 @@ static void test_ink_at_known_depths(void)
         skin_vec3_t c, n;
         double u, v;
         triangle_frame(&f->outer, t, &c, &n, &u, &v);
-        int square = u > INK_U[0] + 0.02 && u < INK_U[1] - 0.02 && v > INK_V[0] + 0.03 && v < INK_V[1] - 0.03;
-        int far = off_square(u, v, 0.02, 0.03) && v > 0.2 && v < 0.8;
+        int square = u > INK.u[0] + 0.02 && u < INK.u[1] - 0.02 && v > INK.v[0] + 0.03 && v < INK.v[1] - 0.03;
+        int far = skin_fixture_uv_square_beyond(&INK, u, v, 0.02, 0.03) && v > 0.2 && v < 0.8;
         if (!square && !far)
             continue;
         under += square, off += far;
@@ -280,8 +260,8 @@ static void test_ink_random_points(void)
             phi = 2.0 * PI_D * skin_rng_uniform_double(&rng);
             depth_mm = 3.0 * skin_rng_uniform_double(&rng);
         } else {
-            double su = INK_U[0] + 0.04 + (INK_U[1] - INK_U[0] - 0.08) * skin_rng_uniform_double(&rng);
-            double sv = INK_V[0] + 0.08 + (INK_V[1] - INK_V[0] - 0.16) * skin_rng_uniform_double(&rng);
+            double su = INK.u[0] + 0.04 + (INK.u[1] - INK.u[0] - 0.08) * skin_rng_uniform_double(&rng);
+            double sv = INK.v[0] + 0.08 + (INK.v[1] - INK.v[0] - 0.16) * skin_rng_uniform_double(&rng);
             theta = PI_D * (1.0 - sv);
             phi = 2.0 * PI_D * su;
             depth_mm = 0.4 + 0.4 * skin_rng_uniform_double(&rng);
@@ -290,7 +270,7 @@ static void test_ink_random_points(void)
         skin_vec3_t p = skin_vec3((float)(r * sin(theta) * sin(phi)), (float)(r * cos(theta)),
                                   (float)(-r * sin(theta) * cos(phi)));
         double u, v;
-        sphere_uv(p, &u, &v);
+        skin_fixture_sphere_uv(p, &u, &v);
         /* Within 0.05 mm of the inner surface (its triangles sag 0.04 mm) the layer is ambiguous. */
         if (fabs(depth_mm - THICKNESS_MM) < 0.05)
             continue;
@@ -316,9 +296,9 @@ static void test_ink_random_points(void)
         /* Deeper than b (plus the triangles' 0.04 mm sag): convex skin only reads deeper. */
         ink_deep += depth_mm > 0.9 + 0.05 && ink != 0.0;
         /* Far off the square: grazing rays reach sqrt(2 R b) = 8.5 mm sideways within the band. */
-        ink_far += off_square(u, v, 0.06, 0.1) && ink != 0.0;
-        if (depth_mm > 0.4 && depth_mm < 0.8 && in_square(u, v) &&
-            !off_square(u, v, -0.04, -0.08)) { /* well inside both */
+        ink_far += skin_fixture_uv_square_beyond(&INK, u, v, 0.06, 0.1) && ink != 0.0;
+        if (depth_mm > 0.4 && depth_mm < 0.8 && skin_fixture_uv_square_contains(&INK, u, v) &&
+            !skin_fixture_uv_square_beyond(&INK, u, v, -0.04, -0.08)) { /* well inside both */
             band++;
             band_inked += ink > 0.0;
         }
@@ -479,35 +459,6 @@ static skin_film_t *render(const char *mode, const char *media, int seed)
     return film;
 }
 
-enum { PIXEL_MIXED = 0, PIXEL_INK, PIXEL_FAR };
-
-/* Where film point (fx, fy) lands: on the square, far from it (or off the sphere), or between. */
-static int point_class(const skin_camera_t *cam, float fx, float fy)
-{
-    skin_vec3_t o, d;
-    skin_camera_ray(cam, fx, fy, &o, &d);
-    double b = skin_vec3_dot(o, d), c = skin_vec3_dot(o, o) - 1.0, disc = b * b - c;
-    if (disc <= 0.0)
-        return PIXEL_FAR; /* misses the sphere: the sky in both images */
-    double t = -b - sqrt(disc), u, v;
-    sphere_uv(skin_vec3((float)(o.x + t * d.x), (float)(o.y + t * d.y), (float)(o.z + t * d.z)), &u, &v);
-    if (in_square(u, v))
-        return PIXEL_INK;
-    return off_square(u, v, FAR_U, FAR_V) ? PIXEL_FAR : PIXEL_MIXED;
-}
-
-static int block_class(const skin_camera_t *cam, int bx, int by)
-{
-    static const float at[5][2] = {{0.0f, 0.0f}, {1.0f, 0.0f}, {0.0f, 1.0f}, {1.0f, 1.0f}, {0.5f, 0.5f}};
-    int cls = point_class(cam, (float)bx, (float)by);
-    for (int y = by; y < by + BLOCK; ++y)
-        for (int x = bx; x < bx + BLOCK; ++x)
-            for (int k = 0; k < 5; ++k)
-                if (point_class(cam, (float)x + at[k][0], (float)y + at[k][1]) != cls)
-                    return PIXEL_MIXED;
-    return cls;
-}
-
 /*
  * uv vs voxel over the square, relative: the plain modes differ by up to 2 % per block
  * (test_uv's bound), and the ink band differs: uv reads depth from the tangent plane of the
@@ -537,17 +488,9 @@ static void test_ink_renders(void)
     skin_image_destroy(&b);
     if (!ok)
         return;
-    skin_voxelize_options_t vo = skin_voxelize_options_default();
-    vo.mesh_path = obj;
-    vo.coefficients_path = inked;
-    vo.output_path = vdb;
-    vo.unit_mm = UNIT_MM;
-    vo.voxel_mm = 0.5;
-    vo.dermis_depth_mm = 2.0;
-    if (!SKIN_CHECK(skin_voxelize_run(&ctx, &vo, NULL) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
+    skin_fixture_voxelize_options_t grid = {.unit_mm = UNIT_MM, .voxel_mm = 0.5, .dermis_depth_mm = 2.0};
+    if (!SKIN_CHECK(skin_fixture_voxelize(obj, inked, vdb, &grid) == SKIN_OK))
         return;
-    }
     /* Different seeds: independent images, so the variances of block sums add. */
     skin_film_t *uv_plain = render("uv", "\"coefficients\": \"uv_ink_plain.exr\",", 9);
     skin_film_t *uv_ink = render("uv", "\"coefficients\": \"uv_ink_tattoo.exr\",", 10);
@@ -560,17 +503,18 @@ static void test_ink_renders(void)
         double sq[3][3] = {{0}}, sq_var[3][3] = {{0}}; /* [plain, ink, voxel][channel] */
         for (int by = 0; by + BLOCK <= RES; by += BLOCK)
             for (int bx = 0; bx + BLOCK <= RES; bx += BLOCK) {
-                int cls = block_class(&cam, bx, by);
-                if (cls == PIXEL_MIXED)
+                skin_fixture_block_class_t cls =
+                    skin_fixture_sphere_block_class(&cam, &INK, FAR_U, FAR_V, bx, by, BLOCK);
+                if (cls == SKIN_FIXTURE_BLOCK_MIXED)
                     continue;
-                ink_blocks += cls == PIXEL_INK;
+                ink_blocks += cls == SKIN_FIXTURE_BLOCK_INSIDE;
                 for (int c = 0; c < 3; ++c) {
                     double s[3], var[3];
                     skin_fixture_block_sum(uv_plain, bx, by, BLOCK, c, &s[0], &var[0]);
                     skin_fixture_block_sum(uv_ink, bx, by, BLOCK, c, &s[1], &var[1]);
                     skin_fixture_block_sum(vox_ink, bx, by, BLOCK, c, &s[2], &var[2]);
                     double sigma = sqrt(var[0] + var[1]);
-                    if (cls == PIXEL_INK) {
+                    if (cls == SKIN_FIXTURE_BLOCK_INSIDE) {
                         darker += c < 2 && s[0] - s[1] > 4.0 * sigma;
                         for (int k = 0; k < 3; ++k)
                             sq[k][c] += s[k], sq_var[k][c] += var[k];
@@ -609,13 +553,9 @@ static void test_ink_renders(void)
 
 static void remove_fixtures(void)
 {
-    const char *files[] = {"uv_ink_sphere.obj", "uv_ink_plain.exr", "uv_ink_tattoo.exr", "uv_ink_tattoo.vdb",
-                           "uv_ink_tattoo.nvdb", "uv_ink_tattoo.nvdb.json"};
-    for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
-        char path[1100];
-        skin_fixture_tmp_path(path, sizeof path, files[i]);
-        remove(path);
-    }
+    static const char *const files[] = {"uv_ink_sphere.obj", "uv_ink_plain.exr", "uv_ink_tattoo.exr",
+                                        "uv_ink_tattoo.vdb", "uv_ink_tattoo.nvdb", "uv_ink_tattoo.nvdb.json"};
+    skin_fixture_tmp_remove(files, sizeof files / sizeof files[0]);
 }
 
 int main(void)

@@ -11,9 +11,9 @@
  * light that reaches the ink band; blue mostly returns from the epidermis and the top of
  * the dermis, above the ink, and must only not come out brighter over the whole square
  * (ink only absorbs). Blocks far from it (8 mm or more
- * outside, about four red diffusion lengths) agree within 4σ. A pixel belongs to a block
- * class only when its corners and centre all do (analytic hit on the unit sphere, UV as
- * src/host/shapes.c).
+ * outside, about four red diffusion lengths) agree within 4σ. A block belongs to a class
+ * only when the corners and centre of all its pixels do (analytic hit on the unit sphere,
+ * UV as src/host/shapes.c: skin_fixture_sphere_block_class).
  */
 #include <math.h>
 #include <stdio.h>
@@ -25,49 +25,32 @@
 #include "skin/voxelize.h"
 
 #define BANDS 48
-#define PI_D 3.14159265358979323846
 #define RES 64
 #define BLOCK 8
 #ifndef SPP
 #define SPP 16
 #endif
 
-static const double INK_U[2] = {0.2778, 0.4722}, INK_V[2] = {0.3056, 0.6944}; /* ±35° about u = 0.375 */
+static const skin_fixture_uv_square_t INK = {{0.2778, 0.4722}, {0.3056, 0.6944}}; /* ±35° about u = 0.375 */
 static const double INK_MUA[3] = {1.5, 4.0, 6.0};
 static const double FAR_U = 0.0318, FAR_V = 0.0637; /* "far": 8 mm outside the square (6.6 mm in u at 35°) */
 static const float CAMERA_FROM[3] = {0.4357787f, 0.0f, 4.9809735f}; /* distance 5 toward u = 0.486, v = 0.5 */
 #define CAMERA_FOV 24.5f
 
-static int in_square(double u, double v)
-{
-    return u > INK_U[0] && u < INK_U[1] && v > INK_V[0] && v < INK_V[1];
-}
-
 /* Constant fractions, and with `ink` the square of ink and its depth band. */
 static int write_coefficients(const char *path, int ink)
 {
     skin_fixture_coefficients_t spec = {.width = 256, .height = 128, .melanin = 0.02, .blend = 0.6,
-                                        .hemoglobin = 0.01, .ink = ink, .ink_u = {INK_U[0], INK_U[1]},
-                                        .ink_v = {INK_V[0], INK_V[1]}, .ink_mua = {INK_MUA[0], INK_MUA[1], INK_MUA[2]},
+                                        .hemoglobin = 0.01, .ink = ink, .ink_square = INK,
+                                        .ink_mua = {INK_MUA[0], INK_MUA[1], INK_MUA[2]},
                                         .ink_depth_mm = {0.12, 0.9}};
     return skin_fixture_coefficients_write(path, &spec);
 }
 
 static int voxelize(const char *obj, const char *coef, const char *vdb)
 {
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_voxelize_options_t vo = skin_voxelize_options_default();
-    vo.mesh_path = obj;
-    vo.coefficients_path = coef;
-    vo.output_path = vdb;
-    vo.unit_mm = 40.0;
-    vo.voxel_mm = 0.5;
-    if (skin_voxelize_run(&ctx, &vo, NULL) != SKIN_OK) {
-        SKIN_NOTE("%s", ctx.message);
-        return 0;
-    }
-    return 1;
+    skin_fixture_voxelize_options_t grid = {.unit_mm = 40.0, .voxel_mm = 0.5};
+    return skin_fixture_voxelize(obj, coef, vdb, &grid) == SKIN_OK;
 }
 
 #define INK_SCENE                                                                                                   \
@@ -88,37 +71,6 @@ static skin_film_t *render(const char *volume, int seed)
     skin_render_summary_t summary;
     SKIN_CHECK(skin_fixture_render(json, &how, &film, &summary) == SKIN_OK);
     return film;
-}
-
-enum { PIXEL_MIXED = 0, PIXEL_INK, PIXEL_FAR };
-
-/* Where film point (fx, fy) lands: on the square, far from it (or off the sphere), or between. */
-static int point_class(const skin_camera_t *cam, float fx, float fy)
-{
-    skin_vec3_t o, d;
-    skin_camera_ray(cam, fx, fy, &o, &d);
-    double b = skin_vec3_dot(o, d), c = skin_vec3_dot(o, o) - 1.0, disc = b * b - c;
-    if (disc <= 0.0)
-        return PIXEL_FAR; /* misses the sphere: the sky in both images */
-    double t = -b - sqrt(disc);
-    double x = o.x + t * d.x, y = o.y + t * d.y, z = o.z + t * d.z;
-    double u = atan2(x, -z) / (2.0 * PI_D), v = 1.0 - acos(fmax(-1.0, fmin(1.0, y))) / PI_D;
-    u += u < 0.0 ? 1.0 : 0.0;
-    if (in_square(u, v))
-        return PIXEL_INK;
-    if (u < INK_U[0] - FAR_U || u > INK_U[1] + FAR_U || v < INK_V[0] - FAR_V || v > INK_V[1] + FAR_V)
-        return PIXEL_FAR;
-    return PIXEL_MIXED;
-}
-
-static int pixel_class(const skin_camera_t *cam, int x, int y)
-{
-    static const float at[5][2] = {{0.0f, 0.0f}, {1.0f, 0.0f}, {0.0f, 1.0f}, {1.0f, 1.0f}, {0.5f, 0.5f}};
-    int first = point_class(cam, (float)x + at[0][0], (float)y + at[0][1]);
-    for (int k = 1; k < 5; ++k)
-        if (point_class(cam, (float)x + at[k][0], (float)y + at[k][1]) != first)
-            return PIXEL_MIXED;
-    return first;
 }
 
 static void test_ink_darkens_only_the_square(void)
@@ -147,18 +99,15 @@ static void test_ink_darkens_only_the_square(void)
     double square_plain[3] = {0, 0, 0}, square_ink[3] = {0, 0, 0}, square_var[3] = {0, 0, 0};
     for (int by = 0; by + BLOCK <= RES; by += BLOCK)
         for (int bx = 0; bx + BLOCK <= RES; bx += BLOCK) {
-            int cls = pixel_class(&cam, bx, by);
-            for (int y = by; y < by + BLOCK && cls != PIXEL_MIXED; ++y)
-                for (int x = bx; x < bx + BLOCK; ++x)
-                    cls = pixel_class(&cam, x, y) == cls ? cls : PIXEL_MIXED;
-            if (cls == PIXEL_MIXED)
+            skin_fixture_block_class_t cls = skin_fixture_sphere_block_class(&cam, &INK, FAR_U, FAR_V, bx, by, BLOCK);
+            if (cls == SKIN_FIXTURE_BLOCK_MIXED)
                 continue;
             for (int c = 0; c < 3; ++c) {
                 double sa, sb, va, vb;
                 skin_fixture_block_sum(a, bx, by, BLOCK, c, &sa, &va);
                 skin_fixture_block_sum(b, bx, by, BLOCK, c, &sb, &vb);
                 double sigma = sqrt(va + vb);
-                if (cls == PIXEL_INK) {
+                if (cls == SKIN_FIXTURE_BLOCK_INSIDE) {
                     ink_blocks += c == 0;
                     ink_darker += c < 2 && sa - sb > 4.0 * sigma;
                     square_plain[c] += sa, square_ink[c] += sb, square_var[c] += va + vb;
@@ -188,13 +137,10 @@ static void test_ink_darkens_only_the_square(void)
 
 static void remove_fixtures(void)
 {
-    const char *files[] = {"ink_sphere.obj", "ink_plain_coef.exr", "ink_coef.exr", "ink_plain.vdb", "ink_plain.nvdb",
-                           "ink_plain.nvdb.json", "ink_tattoo.vdb", "ink_tattoo.nvdb", "ink_tattoo.nvdb.json"};
-    for (size_t i = 0; i < sizeof files / sizeof files[0]; ++i) {
-        char path[1100];
-        skin_fixture_tmp_path(path, sizeof path, files[i]);
-        remove(path);
-    }
+    static const char *const files[] = {"ink_sphere.obj", "ink_plain_coef.exr", "ink_coef.exr",
+                                        "ink_plain.vdb", "ink_plain.nvdb", "ink_plain.nvdb.json",
+                                        "ink_tattoo.vdb", "ink_tattoo.nvdb", "ink_tattoo.nvdb.json"};
+    skin_fixture_tmp_remove(files, sizeof files / sizeof files[0]);
 }
 
 int main(void)

@@ -58,19 +58,9 @@ static void test_voxel_matches_homogeneous(void)
     if (!SKIN_CHECK(skin_fixture_sphere_obj_write(obj, SPHERE_BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA)) ||
         !SKIN_CHECK(skin_fixture_coefficients_write(coef, &CONSTANT_COEFFICIENTS)))
         return;
-    skin_context_t ctx = {0};
-    ctx.quiet = 1;
-    skin_voxelize_options_t vo = skin_voxelize_options_default();
-    vo.mesh_path = obj;
-    vo.coefficients_path = coef;
-    vo.output_path = vdb;
-    vo.unit_mm = 10.0;
-    vo.voxel_mm = 0.1;
-    vo.dermis_depth_mm = 2.0;
-    if (!SKIN_CHECK(skin_voxelize_run(&ctx, &vo, NULL) == SKIN_OK)) {
-        SKIN_NOTE("%s", ctx.message);
+    skin_fixture_voxelize_options_t grid = {.unit_mm = 10.0, .voxel_mm = 0.1, .dermis_depth_mm = 2.0};
+    if (!SKIN_CHECK(skin_fixture_voxelize(obj, coef, vdb, &grid) == SKIN_OK))
         return;
-    }
     char json[4096];
     skin_render_summary_t s_hom, s_local, s_global;
     snprintf(json, sizeof json, VOXEL_SCENE, "homogeneous", 48, "local", "spectral");
