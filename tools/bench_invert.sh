@@ -30,10 +30,15 @@ for m in fast nearest mlp; do
     s=$("$bin" lut invert --lut "$lut" "$out/head256.png" -o "$out/c_$m.exr" --method $m --json | field seconds)
     t=$(python3 -c "print(f'{$s*64:.1f}*')")
   else
-    t=$("$bin" lut invert --lut "$lut" "$out/head2048.png" -o "$out/c_$m.exr" --method $m --json | field seconds)
+    mlp_opt=(); [ "$m" = mlp ] && mlp_opt=(--mlp "$mlp")
+    t=$("$bin" lut invert --lut "$lut" "$out/head2048.png" -o "$out/c_$m.exr" --method $m "${mlp_opt[@]}" --json |
+      field seconds)
     t=$(printf '%.2f' "$t")
   fi
-  cols=$("$bin" lut invert --lut "$lut" "$out/truth_albedo.exr" -o "$out/t_$m.exr" --method $m --json | field colours)
+  # the truth was decoded by this table: no exposure fit (--albedo-scale 1); mlp: the net trained above
+  extra=(--albedo-scale 1); [ "$m" = mlp ] && extra+=(--mlp "$mlp")
+  cols=$("$bin" lut invert --lut "$lut" "$out/truth_albedo.exr" -o "$out/t_$m.exr" --method $m "${extra[@]}" --json |
+    field colours)
   p=()
   for c in melanin blend hemoglobin; do
     p+=("$("$bin" compare "$out/t_$m.exr" "$out/truth.exr" --channels $c --json | field psnr)")
