@@ -10,41 +10,16 @@
 set -u
 BIN="$1"
 HERE="$(cd "$(dirname "$0")" && pwd)"
-TMP="${SKIN_TEST_TMP:-/tmp}/bad_inputs.$$"
+. "$HERE/../cli/lib.sh"
+skin_test_init bad_inputs out
 OUT="$TMP/out"
-mkdir -p "$OUT"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
 
-# check_output: nothing may be left in $OUT (outputs or temporaries).
-check_clean() {
-  if [ -n "$(ls -A "$OUT")" ]; then
-    bad "$1: left $(ls -A "$OUT" | tr '\n' ' ')"
-    rm -rf "${OUT:?}"/* "$OUT"/.??* 2>/dev/null
-    return 1
-  fi
-  return 0
-}
-
-# refuse FILE ARGS...: skinvdb ARGS must reject FILE cleanly.
+# refuse FILE ARGS...: skinvdb ARGS must reject FILE cleanly: exit 2, one error line naming
+# FILE; other lines may only be our own notes (a repair stated before the error), never a
+# library's output; nothing on stdout, nothing left in $OUT (outputs or temporaries).
 refuse() {
   local file="$1"; shift
-  local name; name="$(basename "$file")"
-  "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$?
-  local what="skinvdb $* [$name]"
-  if [ "$rc" -ne 2 ]; then bad "$what: exit $rc, expected 2: $(head -c 400 "$TMP/stderr")"; check_clean "$what"; return; fi
-  # One error line; other lines may only be our own notes (a repair stated before the
-  # error), never a library's output.
-  local errors; errors=$(grep -c '^skinvdb: error: ' "$TMP/stderr")
-  if [ "$errors" -ne 1 ]; then bad "$what: $errors error lines: $(head -c 600 "$TMP/stderr")"; check_clean "$what"; return; fi
-  if grep -qv '^skinvdb: ' "$TMP/stderr"; then bad "$what: stray stderr lines: $(head -c 600 "$TMP/stderr")"; check_clean "$what"; return; fi
-  if ! grep -qF "$name" "$TMP/stderr"; then bad "$what: the error does not name $name: $(cat "$TMP/stderr")"; return; fi
-  if [ -s "$TMP/stdout" ]; then bad "$what: wrote to stdout"; return; fi
-  check_clean "$what" && ok
+  skin_refuse --notes --names "$(basename "$file")" --clean "$OUT" -- "$@"
 }
 
 # tolerate FILE ARGS...: either accepted (exit 0) or refused cleanly; never a crash.
@@ -212,5 +187,4 @@ else
   echo "note: no 'lut' subcommand in this build: the .lut cases are skipped" >&2
 fi
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

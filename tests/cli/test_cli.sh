@@ -4,45 +4,29 @@
 # Usage: test_cli.sh path/to/skinvdb
 set -u
 BIN="$1"
-TMP="${SKIN_TEST_TMP:-/tmp}/cli.$$"
-mkdir -p "$TMP"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
+. "$(dirname "$0")/lib.sh"
+skin_test_init cli
 
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
-
-# expect_error CODE [--creates FILE] -- ARGS...: exit CODE, one error line, empty stdout, FILE absent.
+# expect_error CODE [--creates FILE] -- ARGS...: exit CODE, one error line, empty stdout, FILE
+# (and a temporary beside it) absent.
 expect_error() {
   local code="$1"; shift
-  local creates=""
-  if [ "$1" = "--creates" ]; then creates="$2"; shift 2; fi
+  local creates=()
+  if [ "$1" = "--creates" ]; then creates=(--absent "$2"); shift 2; fi
   [ "$1" = "--" ] && shift
-  "$BIN" "$@" >"$TMP/out" 2>"$TMP/err" </dev/null
-  local rc=$?
-  local lines; lines=$(wc -l <"$TMP/err")
-  if [ "$rc" -ne "$code" ]; then bad "skinvdb $*: exit $rc, expected $code"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "skinvdb $*: $lines stderr lines, expected 1: $(cat "$TMP/err")"; return; fi
-  if ! grep -q '^skinvdb: error: ' "$TMP/err"; then bad "skinvdb $*: stderr not an error line: $(cat "$TMP/err")"; return; fi
-  if [ -s "$TMP/out" ]; then bad "skinvdb $*: wrote to stdout on error"; return; fi
-  if [ -n "$creates" ] && [ -e "$creates" ]; then bad "skinvdb $*: left $creates behind"; return; fi
-  if [ -n "$creates" ] && ls -a "$(dirname "$creates")" | grep -q 'skinvdb-tmp'; then bad "skinvdb $*: left a temporary"; return; fi
-  ok
+  skin_refuse --code "$code" "${creates[@]}" -- "$@"
 }
 
-# expect_ok ARGS...: exit 0.
-expect_ok() {
-  if "$BIN" "$@" >"$TMP/out" 2>"$TMP/err" </dev/null; then ok; else bad "skinvdb $*: exit $? ($(head -c 300 "$TMP/err"))"; fi
-}
+# expect_ok ARGS...: exit 0 (output in $TMP/stdout, $TMP/stderr).
+expect_ok() { skin_run "$@"; }
 
 # ------------------------------------------------------------ dispatch and help
 expect_ok --version
-grep -q '^skinvdb [0-9]' "$TMP/out" && ok || bad "--version output: $(cat "$TMP/out")"
+grep -q '^skinvdb [0-9]' "$TMP/stdout" && ok || bad "--version output: $(cat "$TMP/stdout")"
 expect_ok help
-grep -q 'bio' "$TMP/out" && ok || bad "help does not list bio"
+grep -q 'bio' "$TMP/stdout" && ok || bad "help does not list bio"
 expect_ok help bio
-grep -q -- '--melanin' "$TMP/out" && ok || bad "help bio does not document --melanin"
+grep -q -- '--melanin' "$TMP/stdout" && ok || bad "help bio does not document --melanin"
 expect_ok bio --help
 expect_error 2 -- frobnicate
 expect_error 2 -- help frobnicate
@@ -53,7 +37,7 @@ BIO=(bio --melanin 0.02 --blend 0.5 --hemoglobin 0.025)
 expect_ok "${BIO[@]}"
 expect_ok "${BIO[@]}" --json
 if command -v python3 >/dev/null; then
-  python3 - "$TMP/out" <<'PY' && ok || bad "bio --json keys or values wrong"
+  python3 - "$TMP/stdout" <<'PY' && ok || bad "bio --json keys or values wrong"
 import json, sys
 d = json.load(open(sys.argv[1]))
 for k in ("mu_a_epidermis", "mu_a_dermis", "mu_s_epidermis", "mu_s_dermis"):
@@ -84,7 +68,7 @@ expect_error 2 -- slab --estimator magic
 expect_error 2 -- slab --paths 0
 expect_ok slab --paths 2000 --threads 1 --json
 if command -v python3 >/dev/null; then
-  python3 - "$TMP/out" <<'PY' && ok || bad "slab --json keys or values wrong"
+  python3 - "$TMP/stdout" <<'PY' && ok || bad "slab --json keys or values wrong"
 import json, sys
 d = json.load(open(sys.argv[1]))
 for k in ("rd", "rd_stderr", "tt", "specular"):
@@ -138,7 +122,7 @@ ls -a "$TMP" | grep -q 'skinvdb-tmp' && bad "interrupted render left a temporary
 expect_ok compare "$TMP/c1.exr" "$TMP/c2.exr" --json --heatmap "$TMP/heat.png"
 [ -s "$TMP/heat.png" ] && ok || bad "compare --heatmap wrote no PNG"
 expect_ok compare "$TMP/c1.exr" "$TMP/c1.exr" --json
-grep -q '"ssim": 1.0' "$TMP/out" && ok || bad "compare of identical images: SSIM not 1"
+grep -q '"ssim": 1.0' "$TMP/stdout" && ok || bad "compare of identical images: SSIM not 1"
 scene big "{\"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"resolution\": [9, 8]}, $GOOD_LIGHT, \"integrator\": {\"spp\": 1}}"
 "$BIN" render "$TMP/big.json" -o "$TMP/c3.exr" --no-png >/dev/null 2>&1
 expect_error 2 --creates "$TMP/h2.png" -- compare "$TMP/c1.exr" "$TMP/c3.exr" --heatmap "$TMP/h2.png"
@@ -161,9 +145,8 @@ expect_error 2 --creates "$TMP/bv.exr" -- render "$TMP/good.json" -o "$TMP/bv.ex
 scene uv_rgb "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 8}, \"mode\": \"uv\", \"coefficients\": \"sky.exr\"}]}"
 scene uv_garbage "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 8}, \"coefficients\": \"garbage.png\"}]}"
 expect_error 2 --creates "$TMP/uv1.exr" -- render "$TMP/uv_rgb.json" -o "$TMP/uv1.exr"
-grep -q "sky.exr" "$TMP/err" && ok || bad "uv mode: the error does not name the texture: $(cat "$TMP/err")"
+grep -q "sky.exr" "$TMP/stderr" && ok || bad "uv mode: the error does not name the texture: $(cat "$TMP/stderr")"
 expect_error 2 --creates "$TMP/uv2.exr" -- render "$TMP/uv_garbage.json" -o "$TMP/uv2.exr" --mode uv
 # --- cli: uv mode (end)
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
+skin_summary

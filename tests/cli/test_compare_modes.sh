@@ -11,28 +11,15 @@
 # Usage: test_compare_modes.sh path/to/skinvdb   (needs python3; oiiotool for the voxel part)
 set -u
 BIN="$1"
-TMP="${SKIN_TEST_TMP:-/tmp}/compare_modes.$$"
-mkdir -p "$TMP"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/lib.sh"
+skin_test_init compare_modes
 
 # expect_error FRAGMENT -- ARGS...: exit 2, one error line containing FRAGMENT, empty stdout,
 # nothing in $TMP/bad (the -o folder of every bad call).
 expect_error() {
   local fragment="$1"; shift
   [ "$1" = "--" ] && shift
-  "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$?
-  local lines; lines=$(wc -l <"$TMP/stderr")
-  if [ "$rc" -ne 2 ]; then bad "skinvdb $*: exit $rc, expected 2 ($(head -c 300 "$TMP/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "skinvdb $*: $lines stderr lines: $(cat "$TMP/stderr")"; return; fi
-  if ! grep -q "^skinvdb: error: .*$fragment" "$TMP/stderr"; then bad "skinvdb $*: '$(cat "$TMP/stderr")' lacks '$fragment'"; return; fi
-  if [ -s "$TMP/stdout" ]; then bad "skinvdb $*: wrote to stdout on error"; return; fi
-  if [ -e "$TMP/bad" ] && [ -n "$(ls -A "$TMP/bad")" ]; then bad "skinvdb $*: left $(ls -A "$TMP/bad")"; rm -rf "$TMP/bad"; return; fi
-  ok
+  skin_refuse --grep "$fragment" --clean "$TMP/bad" -- "$@"
 }
 
 # A 24 x 24 homogeneous skin sphere under a sky and a sun.
@@ -189,5 +176,4 @@ touch "$TMP/afile"
 expect_error "not a folder" -- compare-modes "$TMP/tiny.json" -o "$TMP/afile"
 expect_error "unknown option" -- compare-modes "$TMP/tiny.json" --frobnicate -o "$TMP/bad"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

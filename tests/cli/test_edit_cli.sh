@@ -6,13 +6,8 @@
 # Usage: test_edit_cli.sh path/to/skinvdb
 set -u
 BIN="$1"
-TMP="${SKIN_TEST_TMP:-/tmp}/edit_cli.$$"
-mkdir -p "$TMP/out"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/lib.sh"
+skin_test_init edit_cli out
 
 if ! command -v oiiotool >/dev/null; then
   echo "note: oiiotool not found (openimageio-tools): edit CLI checks skipped" >&2
@@ -23,15 +18,7 @@ fi
 # expect_error CODE FRAGMENT ARGS...: exit CODE, one stderr line with FRAGMENT, no stdout, $TMP/out empty.
 expect_error() {
   local code="$1" fragment="$2"; shift 2
-  "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$?
-  local lines; lines=$(wc -l <"$TMP/stderr")
-  if [ "$rc" -ne "$code" ]; then bad "skinvdb $*: exit $rc, expected $code ($(head -c 300 "$TMP/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "skinvdb $*: $lines stderr lines: $(cat "$TMP/stderr")"; return; fi
-  if ! grep -q "^skinvdb: error: .*$fragment" "$TMP/stderr"; then bad "skinvdb $*: '$(cat "$TMP/stderr")' lacks '$fragment'"; return; fi
-  if [ -s "$TMP/stdout" ]; then bad "skinvdb $*: wrote to stdout on error"; return; fi
-  if [ -n "$(ls -A "$TMP/out")" ]; then bad "skinvdb $*: left $(ls -A "$TMP/out")"; rm -f "$TMP"/out/* "$TMP"/out/.??*; return; fi
-  ok
+  skin_refuse --code "$code" --grep "$fragment" --clean "$TMP/out" -- "$@"
 }
 
 # ------------------------------------------------------------ inputs
@@ -115,5 +102,4 @@ expect_error 2 "unknown option" edit "$C" -o "$O" --tanning 2
 # help
 "$BIN" help edit | grep -q -- "--tattoo INK" && ok || bad "help edit lacks --tattoo"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

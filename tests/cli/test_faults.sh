@@ -8,18 +8,14 @@
 set -u
 BIN="$1"
 SRC="${SKIN_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}"
-TMP="${SKIN_TEST_TMP:-/tmp}/faults.$$"
-mkdir -p "$TMP"
+. "$(dirname "$0")/lib.sh"
+skin_test_init faults
 MOUNTED=""
 cleanup() {
   [ -n "$MOUNTED" ] && umount "$MOUNTED" 2>/dev/null
   rm -rf "$TMP"
 }
 trap cleanup EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
 
 # A scene that renders for as long as we let it: the sphere at many spp.
 sed -e 's/"resolution": \[128, 128\]/"resolution": [48, 48]/' -e 's/"spp": 16/"spp": 100000/' \
@@ -124,5 +120,4 @@ fi
 "$BIN" render "$TMP/big.json" -o "$TMP/crop.exr" --max-memory-gb 1 --crop 4000,4000,4008,4008 --spp 1 >/dev/null 2>&1 &&
   ok || bad "memory budget: a small crop of a big frame was refused"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

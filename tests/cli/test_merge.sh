@@ -7,36 +7,20 @@
 set -u
 BIN="$1"
 PARTS="$2"
-TMP="${SKIN_TEST_TMP:-/tmp}/merge.$$"
-mkdir -p "$TMP/out"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/lib.sh"
+skin_test_init merge out
 
 # refuse NAMED_FILE ARGS...: exit 2, one error line naming NAMED_FILE, empty stdout,
-# no out/ file (merge.exr, merge.png) and no temporary left in out/.
+# no out/ file (merge.exr, merge.png) and no temporary left in out/ (emptied first: the
+# good merges write there).
 refuse() {
   local named="$1"; shift
   rm -f "$TMP/out/"*
-  "$BIN" merge "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$?
-  local lines; lines=$(wc -l <"$TMP/stderr")
-  if [ "$rc" -ne 2 ]; then bad "merge $*: exit $rc, expected 2 ($(cat "$TMP/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "merge $*: $lines stderr lines: $(cat "$TMP/stderr")"; return; fi
-  if ! grep -q '^skinvdb: error: ' "$TMP/stderr"; then bad "merge $*: not an error line: $(cat "$TMP/stderr")"; return; fi
-  if [ -n "$named" ] && ! grep -qF -- "$named" "$TMP/stderr"; then bad "merge $*: error does not name $named: $(cat "$TMP/stderr")"; return; fi
-  if [ -s "$TMP/stdout" ]; then bad "merge $*: wrote to stdout on error"; return; fi
-  if [ -n "$(ls -A "$TMP/out")" ]; then bad "merge $*: left $(ls -A "$TMP/out")"; return; fi
-  ok
+  skin_refuse --names "$named" --clean "$TMP/out" -- merge "$@"
 }
 
 # merge_ok ARGS...: exit 0.
-merge_ok() {
-  if "$BIN" merge "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null; then ok; else bad "merge $*: exit $? ($(head -c 300 "$TMP/stderr"))"; fi
-}
+merge_ok() { skin_run merge "$@"; }
 
 # same A B TOL: the two files hold the same render (make_parts compares them).
 same() {
@@ -126,5 +110,4 @@ ls -A "$TMP/out" | grep -q 'skinvdb-tmp' && bad "a refused merge left a temporar
 # help documents the command.
 "$BIN" help merge >"$TMP/stdout" 2>&1 && grep -q -- '--exposure' "$TMP/stdout" && ok || bad "help merge"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
+skin_summary

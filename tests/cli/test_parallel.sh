@@ -5,13 +5,8 @@
 # Usage: test_parallel.sh path/to/skinvdb
 set -u
 BIN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
-TMP="${SKIN_TEST_TMP:-/tmp}/parallel.$$"
-mkdir -p "$TMP"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/lib.sh"
+skin_test_init parallel
 
 if ! command -v parallel >/dev/null; then
   echo "GNU parallel is not installed (tools/setup.sh installs it)" >&2
@@ -49,5 +44,4 @@ else bad "merge by crop: $(cat stitch.err)"; fi
 if oiiotool full.exr stitched.exr --diff --fail 0 --warn 0 >diff.txt 2>&1; then ok
 else bad "stitched crops differ from the full frame: $(tail -3 diff.txt)"; fi
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

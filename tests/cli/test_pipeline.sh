@@ -10,16 +10,9 @@
 set -u
 BIN="$1"
 SRC="${SKIN_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}"
-TMP="${SKIN_TEST_TMP:-/tmp}/pipeline.$$"
-mkdir -p "$TMP"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
-run() {
-  if "$BIN" "$@" >"$TMP/out.txt" 2>"$TMP/err.txt"; then ok; else bad "skinvdb $*: exit $?: $(tail -c 400 "$TMP/err.txt")"; fi
-}
+. "$(dirname "$0")/lib.sh"
+skin_test_init pipeline
+run() { skin_run "$@"; }
 
 # ------------------------------------------------------------ inputs: a UV sphere and a texture
 python3 - "$TMP" <<'PY'
@@ -100,5 +93,4 @@ run render "$TMP/scene.json" -o "$TMP/voxel_seed4.exr" --seed 4
 run merge "$TMP/voxel.exr" "$TMP/voxel_seed4.exr" -o "$TMP/merged.exr"
 run info "$TMP/voxel.exr"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

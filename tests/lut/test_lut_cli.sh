@@ -6,26 +6,11 @@
 # Usage: test_lut_cli.sh path/to/skinvdb
 set -u
 BIN="$1"
-TMP="${SKIN_TEST_TMP:-/tmp}/cli_lut.$$"
-mkdir -p "$TMP/out"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/../cli/lib.sh"
+skin_test_init cli_lut out
 
 # expect_error ARGS...: exit 2, one error line, empty stdout, $TMP/out still empty.
-expect_error() {
-  "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$? lines
-  lines=$(wc -l <"$TMP/stderr")
-  if [ "$rc" -ne 2 ]; then bad "skinvdb $*: exit $rc, expected 2 ($(head -c 300 "$TMP/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "skinvdb $*: $lines stderr lines: $(cat "$TMP/stderr")"; return; fi
-  if ! grep -q '^skinvdb: error: ' "$TMP/stderr"; then bad "skinvdb $*: not an error line: $(cat "$TMP/stderr")"; return; fi
-  if [ -s "$TMP/stdout" ]; then bad "skinvdb $*: wrote to stdout on error"; return; fi
-  if [ -n "$(ls -A "$TMP/out")" ]; then bad "skinvdb $*: left $(ls -A "$TMP/out")"; rm -f "$TMP"/out/* "$TMP"/out/.??*; return; fi
-  ok
-}
+expect_error() { skin_refuse --clean "$TMP/out" -- "$@"; }
 
 SMALL=(--melanin-bins 5 --blend-bins 2 --hemoglobin-bins 4 --paths 3000 --seed 3 --threads 2)
 
@@ -114,5 +99,4 @@ grep -q 'checksum' "$TMP/stderr" && ok || bad "payload damage not reported as a 
 printf 'not a table' >"$TMP/text.lut"
 expect_error lut info "$TMP/text.lut"
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

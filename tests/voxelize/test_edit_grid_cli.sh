@@ -7,27 +7,14 @@
 # Usage: test_edit_grid_cli.sh path/to/skinvdb
 set -u
 BIN="$1"
-TMP="${SKIN_TEST_TMP:-/tmp}/edit_grid_cli.$$"
-mkdir -p "$TMP/out"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/../cli/lib.sh"
+skin_test_init edit_grid_cli out
 
 # refused FRAGMENT ARGS...: exit 2, one stderr line "skinvdb: error: ...FRAGMENT", nothing
 # on stdout, nothing in $TMP/out.
 refused() {
   local fragment="$1"; shift
-  "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$? lines; lines=$(wc -l <"$TMP/stderr")
-  if [ "$rc" -ne 2 ]; then bad "skinvdb $*: exit $rc, expected 2 ($(head -c 300 "$TMP/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ] || ! grep -qF -- "$fragment" "$TMP/stderr" || ! grep -q '^skinvdb: error: ' "$TMP/stderr"; then
-    bad "skinvdb $*: stderr '$(cat "$TMP/stderr")' is not one error line with '$fragment'"; return
-  fi
-  if [ -s "$TMP/stdout" ]; then bad "skinvdb $*: wrote to stdout"; return; fi
-  if [ -n "$(ls -A "$TMP/out")" ]; then bad "skinvdb $*: left $(ls -A "$TMP/out")"; rm -rf "${TMP:?}"/out/* "$TMP"/out/.??*; return; fi
-  ok
+  skin_refuse --names "$fragment" --clean "$TMP/out" -- "$@"
 }
 
 # A 2 mm box, faces as quads with the unit square's UVs, and a constant texture.
@@ -110,5 +97,4 @@ for want in "skinvdb edit head.vdb -o head2.vdb" "Grids." "T + 2 voxels" "refuse
   if printf '%s' "$help" | grep -qF -- "$want"; then ok; else bad "help edit lacks '$want'"; fi
 done
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary

@@ -6,29 +6,16 @@
 # Usage: test_voxelize_cli.sh path/to/skinvdb   (SKIN_SOURCE_DIR: the checkout, for the head)
 set -u
 BIN="$1"
-TMP="${SKIN_TEST_TMP:-/tmp}/voxelize_cli.$$"
 SRC="${SKIN_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}"
-mkdir -p "$TMP"
-trap 'rm -rf "$TMP"' EXIT
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+. "$(dirname "$0")/../cli/lib.sh"
+skin_test_init voxelize_cli
 
 # expect_error CODE FRAGMENT -- ARGS...: exit CODE, one error line containing FRAGMENT,
 # empty stdout, no .vdb/.nvdb/.json/temporary left in $TMP/out.
 expect_error() {
   local code="$1" fragment="$2"; shift 2
   [ "$1" = "--" ] && shift
-  "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
-  local rc=$?
-  local lines; lines=$(wc -l <"$TMP/stderr")
-  if [ "$rc" -ne "$code" ]; then bad "skinvdb $*: exit $rc, expected $code ($(head -c 300 "$TMP/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "skinvdb $*: $lines stderr lines: $(cat "$TMP/stderr")"; return; fi
-  if ! grep -q "^skinvdb: error: .*$fragment" "$TMP/stderr"; then bad "skinvdb $*: '$(cat "$TMP/stderr")' lacks '$fragment'"; return; fi
-  if [ -s "$TMP/stdout" ]; then bad "skinvdb $*: wrote to stdout on error"; return; fi
-  if [ -n "$(ls -A "$TMP/out")" ]; then bad "skinvdb $*: left $(ls -A "$TMP/out")"; rm -f "$TMP"/out/* "$TMP"/out/.??*; return; fi
-  ok
+  skin_refuse --code "$code" --grep "$fragment" --clean "$TMP/out" -- "$@"
 }
 
 mkdir -p "$TMP/out"
@@ -198,5 +185,4 @@ expect_error 2 "unknown option" -- voxelize --bogus
 expect_error 2 "no such file" -- info "$TMP/none.vdb"
 expect_error 2 "expected one file" -- info
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+skin_summary
