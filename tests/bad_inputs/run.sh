@@ -37,26 +37,7 @@ have() { "$BIN" help "$1" >/dev/null 2>&1; }
 # ------------------------------------------------------------ good inputs to pair with
 GOOD="$TMP/good"
 mkdir -p "$GOOD"
-cat >"$GOOD/cube.obj" <<'OBJ'
-v 0 0 0
-v 1 0 0
-v 1 1 0
-v 0 1 0
-v 0 0 1
-v 1 0 1
-v 1 1 1
-v 0 1 1
-vt 0 0
-vt 1 0
-vt 1 1
-vt 0 1
-f 1/1 4/4 3/3 2/2
-f 5/1 6/2 7/3 8/4
-f 1/1 2/2 6/3 5/4
-f 4/1 8/4 7/3 3/2
-f 1/1 5/2 8/3 4/4
-f 2/1 3/2 7/3 6/4
-OBJ
+skin_cube_obj >"$GOOD/cube.obj"
 oiiotool --pattern constant:color=0.1,0.5,0.02 8x8 3 --chnames melanin,blend,hemoglobin -d float -o "$GOOD/coef.exr"
 oiiotool --pattern constant:color=0.7,0.5,0.4 8x8 3 -d uint8 -o "$GOOD/albedo.png"
 VOX=(--voxel-mm 0.25 --dermis-depth-mm 0.5)

@@ -22,6 +22,8 @@
 #     --absent FILE  FILE does not exist, nor a temporary (*skinvdb-tmp*) in its folder
 #     --notes        see above
 #   stdout and stderr stay in $TMP/stdout and $TMP/stderr for further checks.
+# skin_cube_obj [open]: prints the unit cube [0, 1]^3 as an OBJ, six quads each mapping the
+#   unit square (vt); with "open", without its x = 1 face (4 boundary edges).
 # skin_summary: prints "P passed, F failed"; true when nothing failed and something passed.
 
 skin_test_init() {
@@ -80,6 +82,13 @@ skin_refuse() {
   bad "$what: $why"
   _skin_empty "$clean"
   return 1
+}
+
+skin_cube_obj() {
+  printf 'v %s\n' "0 0 0" "1 0 0" "1 1 0" "0 1 0" "0 0 1" "1 0 1" "1 1 1" "0 1 1"
+  printf 'vt %s\n' "0 0" "1 0" "1 1" "0 1"
+  printf 'f %s\n' "1/1 4/4 3/3 2/2" "5/1 6/2 7/3 8/4" "1/1 2/2 6/3 5/4" "4/1 8/4 7/3 3/2" "1/1 5/2 8/3 4/4"
+  [ "${1:-}" = open ] || echo "f 2/1 3/2 7/3 6/4"
 }
 
 skin_summary() {

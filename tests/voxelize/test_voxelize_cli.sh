@@ -20,30 +20,8 @@ expect_error() {
 
 mkdir -p "$TMP/out"
 # A unit cube with UVs (each face maps the unit square), and the same cube without its top.
-cube() {
-  cat <<'OBJ'
-v 0 0 0
-v 1 0 0
-v 1 1 0
-v 0 1 0
-v 0 0 1
-v 1 0 1
-v 1 1 1
-v 0 1 1
-vt 0 0
-vt 1 0
-vt 1 1
-vt 0 1
-f 1/1 4/4 3/3 2/2
-f 5/1 6/2 7/3 8/4
-f 1/1 2/2 6/3 5/4
-f 4/1 8/4 7/3 3/2
-f 1/1 5/2 8/3 4/4
-OBJ
-  [ "$1" = closed ] && echo "f 2/1 3/2 7/3 6/4"
-}
-cube closed >"$TMP/cube.obj"
-cube open >"$TMP/open.obj"
+skin_cube_obj >"$TMP/cube.obj"
+skin_cube_obj open >"$TMP/open.obj"
 grep -v '^vt\|^f' "$TMP/cube.obj" >"$TMP/nouv.obj"
 echo "f 1 4 3 2" >>"$TMP/nouv.obj"
 
