@@ -607,6 +607,101 @@ extern "C" void skin_vdb_set_destroy(skin_vdb_set_t **set)
     }
 }
 
+/* ---------------------------------------------------------------- pre-scan of a .vdb
+
+OpenVDB trusts the lengths and counts it reads: a truncated or corrupted file makes it size
+strings and loops by garbage (a 300-byte head of a real file took 10-54 s of allocation before
+it failed). Before OpenVDB sees a file we walk its header with bounds checks: magic, version,
+UUID, the file-level metadata (count; per entry name, type and value, each a uint32 length and
+bytes) and, for files with grid offsets (version >= 222, what OpenVDB 5+ writes), every grid
+descriptor (three strings, then grid / block / end offsets, which must be ordered and inside the
+file; the next descriptor starts at the end offset). Anything out of bounds is refused in one
+line naming the file. */
+namespace {
+
+struct vdb_scan {
+    std::FILE *f;
+    uint64_t size, pos;
+};
+
+bool scan_bytes(vdb_scan &s, void *dst, uint64_t n)
+{
+    if (n > s.size - s.pos || std::fread(dst, 1, size_t(n), s.f) != size_t(n))
+        return false;
+    s.pos += n;
+    return true;
+}
+
+bool scan_skip(vdb_scan &s, uint64_t n)
+{
+    if (n > s.size - s.pos || std::fseek(s.f, long(s.pos + n), SEEK_SET) != 0)
+        return false;
+    s.pos += n;
+    return true;
+}
+
+template <typename T> bool scan_value(vdb_scan &s, T &v) { return scan_bytes(s, &v, sizeof v); }
+
+/* A uint32 length and that many bytes, skipped. */
+bool scan_string(vdb_scan &s)
+{
+    uint32_t n;
+    return scan_value(s, n) && scan_skip(s, n);
+}
+
+skin_result_t vdb_prescan(skin_context_t *ctx, const char *path)
+{
+    std::FILE *f = std::fopen(path, "rb");
+    if (!f)
+        return skin_error(ctx, SKIN_ERR_NOT_FOUND, "%s: no such file", path);
+    vdb_scan s{f, 0, 0};
+    const char *what = nullptr;
+    if (std::fseek(f, 0, SEEK_END) == 0) {
+        long end = std::ftell(f);
+        s.size = end > 0 ? uint64_t(end) : 0;
+    }
+    std::rewind(f);
+    int64_t magic = 0;
+    uint32_t version = 0, major = 0, minor = 0;
+    char offsets = 0;
+    int32_t count = 0;
+    if (!scan_value(s, magic) || magic != 0x56444220)
+        what = "not an OpenVDB file (bad magic)";
+    else if (!scan_value(s, version) || !scan_value(s, major) || !scan_value(s, minor) || !scan_value(s, offsets))
+        what = "truncated header";
+    else if (version >= 222 && !scan_skip(s, 36))
+        what = "truncated header (UUID)";
+    else if (!scan_value(s, count) || count < 0 || uint64_t(count) > (s.size - s.pos) / 12)
+        what = "truncated or corrupt file metadata (entry count)";
+    for (int32_t i = 0; !what && i < count; ++i) {
+        uint32_t n;
+        if (!scan_string(s) || !scan_string(s) || !scan_value(s, n) || !scan_skip(s, n))
+            what = "truncated or corrupt file metadata";
+    }
+    if (!what && offsets && version >= 222) {
+        int32_t grids = 0;
+        if (!scan_value(s, grids) || grids < 0 || uint64_t(grids) > (s.size - s.pos) / 36)
+            what = "truncated or corrupt grid count";
+        for (int32_t i = 0; !what && i < grids; ++i) {
+            int64_t grid_pos = 0, block_pos = 0, end_pos = 0;
+            if (!scan_string(s) || !scan_string(s) || !scan_string(s) || !scan_value(s, grid_pos) ||
+                !scan_value(s, block_pos) || !scan_value(s, end_pos))
+                what = "truncated grid descriptor";
+            else if (!(int64_t(s.pos) <= grid_pos && grid_pos <= block_pos && block_pos <= end_pos &&
+                       uint64_t(end_pos) <= s.size))
+                what = "truncated or corrupt grid (its offsets run past the end of the file)";
+            else if (i + 1 < grids && !scan_skip(s, uint64_t(end_pos) - s.pos))
+                what = "truncated grid";
+        }
+    }
+    std::fclose(f);
+    if (what)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %s", path, what);
+    return SKIN_OK;
+}
+
+} // namespace
+
 /* ---------------------------------------------------------------- reading a set back */
 
 extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path, const char *const *order,
@@ -620,6 +715,9 @@ extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path
         openvdb::initialize();
         if (!std::ifstream(path, std::ios::binary))
             return skin_error(ctx, SKIN_ERR_NOT_FOUND, "%s: no such file", path);
+        skin_result_t scanned = vdb_prescan(ctx, path);
+        if (scanned != SKIN_OK)
+            return scanned;
         openvdb::io::File file(path);
         file.open(false);
         openvdb::MetaMap::Ptr meta = file.getMetadata();
@@ -781,6 +879,9 @@ namespace {
 skin_result_t describe_file(skin_context_t *ctx, const char *path, skin_grid_file_t *desc)
 {
     try {
+        skin_result_t scanned = vdb_prescan(ctx, path);
+        if (scanned != SKIN_OK)
+            return scanned;
         openvdb::initialize();
         openvdb::io::File file(path);
         file.open(false);
