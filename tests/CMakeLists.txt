@@ -162,3 +162,9 @@ foreach(t test_render test_trends test_voxel_render test_voxel_ink test_voxel_in
   target_link_libraries(${t} PRIVATE skin_test_fixtures)
 endforeach()
 # --- tests: fixtures (end)
+
+# The default estimator (chromatic flights + volume NEE) against the previous one, every light and mode.
+skin_unit_test(test_estimators render/test_estimators.c skin_test_fixtures)
+if(SKIN_SANITIZE) # an eighth of the samples under the sanitizers (agreement still asserted, power not)
+  set_property(TEST test_estimators APPEND PROPERTY ENVIRONMENT "SKIN_ESTIMATOR_TEST_SPP_DIVISOR=8")
+endif()

@@ -67,6 +67,7 @@ typedef struct skin_kernel_object {
 
 typedef struct skin_kernel_settings {
     int estimator;          /* skin_estimator_t: spectral tracking, per channel, or hero + spectral MIS */
+    int nee;                /* skin_nee_t: volume NEE through the surface (default), or surfaces only */
     int rr_depth;           /* bounces before Russian roulette starts */
     int max_depth;          /* 0: no cap */
     float ray_epsilon;      /* scene units: offset of spawned rays off surfaces */

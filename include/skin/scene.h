@@ -109,13 +109,21 @@ typedef struct skin_object_desc {
 typedef enum skin_estimator {
     SKIN_ESTIMATOR_SPECTRAL = 0,    /* spectral tracking (Kutz et al. 2017), the default */
     SKIN_ESTIMATOR_PER_CHANNEL = 1, /* one channel per path, delta tracking, weight 3 */
-    SKIN_ESTIMATOR_HERO = 2         /* hero channel + spectral MIS (balance heuristic over channels) */
+    SKIN_ESTIMATOR_HERO = 2,        /* hero channel + spectral MIS (balance heuristic over channels) */
+    SKIN_ESTIMATOR_CHROMATIC = 3    /* per-flight channel ∝ throughput × albedo, mixture weights (Cycles) */
 } skin_estimator_t;
+
+/* Where next-event estimation connects to the lights (integrator.c). */
+typedef enum skin_nee {
+    SKIN_NEE_VOLUME = 0, /* also from volume vertices inside skin, through its rough surface (default) */
+    SKIN_NEE_SURFACE = 1 /* at surface vertices only (the estimator before volume NEE) */
+} skin_nee_t;
 
 typedef struct skin_integrator_desc {
     int spp;                /* samples per pixel, default 64 */
     uint64_t seed;          /* default 1 */
     skin_estimator_t estimator;
+    skin_nee_t nee;         /* default SKIN_NEE_VOLUME */
     int max_depth;          /* 0: no cap (Russian roulette ends paths), default 0 */
     int rr_depth;           /* Russian roulette from this many bounces, default 8 */
     int global_majorant;    /* 1: medium-wide majorants (comparison) */

@@ -20,11 +20,54 @@ static int split_names(char *buf, const char **names, int max)
 
 static json_t *json_number_or_null(double v) { return isfinite(v) ? json_real(v) : json_null(); }
 
+/* compare --noise: relvar of one render from two seeds (metrics.h). */
+static int run_noise(skin_cli_t *cli, const char *const *files, const char *aov)
+{
+    char aov_names[3][80];
+    const char *names[3];
+    for (int c = 0; c < 3; ++c) {
+        snprintf(aov_names[c], sizeof aov_names[c], "%s.%c", aov ? aov : "", "RGB"[c]);
+        names[c] = aov_names[c];
+    }
+    skin_image_t a = {0}, b = {0};
+    skin_metrics_noise_t m;
+    skin_result_t r = skin_image_read(&cli->ctx, files[0], 0, &a);
+    if (r == SKIN_OK)
+        r = skin_image_read(&cli->ctx, files[1], 0, &b);
+    if (r == SKIN_OK)
+        r = skin_metrics_noise(&cli->ctx, &a, files[0], &b, files[1], aov ? names : NULL, &m);
+    skin_image_destroy(&a);
+    skin_image_destroy(&b);
+    if (r != SKIN_OK)
+        return skin_cli_fail(cli, r);
+    if (cli->json) {
+        json_t *o = json_object(), *rgb = json_array(), *mean = json_array();
+        for (int c = 0; c < 3; ++c) {
+            json_array_append_new(rgb, json_real(m.relvar_rgb[c]));
+            json_array_append_new(mean, json_real(m.mean_rgb[c]));
+        }
+        json_object_set_new(o, "a", json_string(files[0]));
+        json_object_set_new(o, "b", json_string(files[1]));
+        json_object_set_new(o, "relvar", json_real(m.relvar));
+        json_object_set_new(o, "relvar_rgb", rgb);
+        json_object_set_new(o, "mean_rgb", mean);
+        json_object_set_new(o, "pixels", json_integer(m.pixels));
+        json_object_set_new(o, "mask", json_string(m.mask));
+        return skin_json_emit(cli, o);
+    }
+    printf("noise of one render from %s and %s (%lld pixels, mask %s)\n", files[0], files[1], m.pixels, m.mask);
+    printf("  relvar %.6g (R %.6g, G %.6g, B %.6g), mean %.6g %.6g %.6g\n", m.relvar, m.relvar_rgb[0],
+           m.relvar_rgb[1], m.relvar_rgb[2], m.mean_rgb[0], m.mean_rgb[1], m.mean_rgb[2]);
+    return 0;
+}
+
 static int run_compare(skin_cli_t *cli, int argc, char **argv)
 {
     const char *heatmap = NULL, *channels = NULL, *aov = NULL;
     double scale = 0.0;
+    int noise = 0;
     const skin_option_t options[] = {
+        {"--noise", SKIN_OPT_FLAG, &noise, NULL},
         {"--heatmap", SKIN_OPT_STRING, &heatmap, NULL},
         {"--heatmap-scale", SKIN_OPT_DOUBLE, &scale, NULL},
         {"--channels", SKIN_OPT_STRING, &channels, NULL},
@@ -40,8 +83,12 @@ static int run_compare(skin_cli_t *cli, int argc, char **argv)
         r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--aov: give --aov or --channels, not both");
     if (r == SKIN_OK && !(scale >= 0.0 && isfinite(scale)))
         r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--heatmap-scale: %g is not a non-negative number", scale);
+    if (r == SKIN_OK && noise && (channels || heatmap))
+        r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--noise: takes no --channels or --heatmap");
     if (r != SKIN_OK)
         return skin_cli_fail(cli, r);
+    if (noise)
+        return run_noise(cli, files, aov);
 
     char buf[1024], aov_names[3][80];
     const char *names[SKIN_IMAGE_MAX_CHANNELS];
@@ -105,6 +152,7 @@ const skin_command_t skin_cmd_compare = {
     "error metrics between two images: RMSE, relative MSE, PSNR, SSIM (+ heat map)",
     "usage: skinvdb compare A.exr B.exr [--aov NAME | --channels C1,C2,...] [--heatmap d.png]\n"
     "                       [--heatmap-scale S] [--json]\n"
+    "       skinvdb compare A.exr B.exr --noise [--aov NAME] [--json]\n"
     "\n"
     "Compares image A against the reference B (same size; any format skinvdb reads). By\n"
     "default the beauty channels R, G, B; --aov subsurface compares subsurface.R/G/B, and\n"
@@ -112,6 +160,12 @@ const skin_command_t skin_cmd_compare = {
     "PSNR (peak = the reference's largest value, at least 1; +inf when identical), SSIM\n"
     "(luminance of the sRGB-encoded values, 11x11 Gaussian window, sigma 1.5), mean and max\n"
     "absolute difference. --heatmap writes |A - B| as a black-red-yellow-white PNG scaled to\n"
-    "the largest difference (or to --heatmap-scale).\n",
+    "the largest difference (or to --heatmap-scale).\n"
+    "\n"
+    "--noise: A and B are two renders that differ only in the seed. Reports relvar, the\n"
+    "mean over the object's pixels (depth.Z > 0 in A, else alpha A > 0.5, else all) of\n"
+    "(a - b)^2 / 2 / (((a + b) / 2)^2 + 1e-4): one render's relative variance, so that\n"
+    "1 / (relvar x CPU seconds) is the renderer's efficiency (tools/bench_noise.sh);\n"
+    "--aov subsurface (or specular) measures that part of the image alone.\n",
     run_compare,
 };

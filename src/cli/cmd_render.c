@@ -98,7 +98,7 @@ static void emit_summary(skin_cli_t *cli, const char *exr, const char *png, cons
 static int run_render(skin_cli_t *cli, int argc, char **argv)
 {
     skin_render_options_t opt = skin_render_options_default();
-    const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL, *mode = NULL, *majorant = NULL;
+    const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL, *nee = NULL, *mode = NULL, *majorant = NULL;
     long long spp = 0, seed = -1, threads = 0, max_depth = 0;
     double time_limit = 0.0, exposure = 0.0, max_memory_gb = 8.0;
     int seen_exposure = 0, no_png = 0;
@@ -111,6 +111,7 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         {"--seed", SKIN_OPT_INT, &seed, NULL},
         {"--threads", SKIN_OPT_INT, &threads, NULL},
         {"--estimator", SKIN_OPT_STRING, &estimator, NULL},
+        {"--nee", SKIN_OPT_STRING, &nee, NULL},
         {"--crop", SKIN_OPT_STRING, &crop_text, NULL},
         {"--time-limit", SKIN_OPT_DOUBLE, &time_limit, NULL},
         {"--exposure", SKIN_OPT_DOUBLE, &exposure, &seen_exposure},
@@ -140,6 +141,14 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--max-memory-gb: %g is not a positive size", max_memory_gb);
     if (res == SKIN_OK && !(exposure > -100.0 && exposure < 100.0))
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--exposure: %g is not a number of stops", exposure);
+    if (res == SKIN_OK && nee) {
+        if (strcmp(nee, "volume") == 0)
+            opt.nee = SKIN_NEE_VOLUME;
+        else if (strcmp(nee, "surface") == 0)
+            opt.nee = SKIN_NEE_SURFACE;
+        else
+            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--nee: '%s' is not volume or surface", nee);
+    }
     if (res == SKIN_OK && estimator) {
         if (strcmp(estimator, "spectral") == 0)
             opt.estimator = SKIN_ESTIMATOR_SPECTRAL;
@@ -147,8 +156,10 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
             opt.estimator = SKIN_ESTIMATOR_PER_CHANNEL;
         else if (strcmp(estimator, "hero") == 0)
             opt.estimator = SKIN_ESTIMATOR_HERO;
+        else if (strcmp(estimator, "chromatic") == 0)
+            opt.estimator = SKIN_ESTIMATOR_CHROMATIC;
         else
-            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--estimator: '%s' is not spectral, per-channel or hero", estimator);
+            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--estimator: '%s' is not spectral, per-channel, hero or chromatic", estimator);
     }
     skin_medium_mode_t mode_value = SKIN_MODE_HOMOGENEOUS;
     if (res == SKIN_OK && mode) {
@@ -247,7 +258,8 @@ const skin_command_t skin_cmd_render = {
     "\n"
     "Renders the scene with the volumetric path tracer: the skin's rough dielectric\n"
     "surface, epidermis and dermis as participating media (free flights by spectral\n"
-    "tracking, or one channel per path), next-event estimation with MIS at surfaces.\n"
+    "tracking, or one channel per path), next-event estimation with MIS at surfaces and,\n"
+    "through the skin's rough surface, from the volume vertices inside it.\n"
     "Writes OUT.exr (linear float: R,G,B beauty; AOVs subsurface.*, specular.*,\n"
     "variance.* (of the pixel mean), normal.*, depth.Z; metadata spp, seed, scene, mode,\n"
     "estimator, render time) and a PNG preview (sRGB) next to it. Scene keys: scenes/README.md.\n"
@@ -257,9 +269,14 @@ const skin_command_t skin_cmd_render = {
     "  --spp N                samples per pixel (default: the scene's integrator.spp)\n"
     "  --seed S               seed (default: the scene's); same seed → bit-identical image\n"
     "                         for any --threads\n"
-    "  --estimator E          spectral (default: spectral tracking, one path for R, G, B),\n"
+    "  --estimator E          chromatic (default: in homogeneous layers a channel per flight\n"
+    "                         by throughput x albedo, mixture weights; spectral tracking in\n"
+    "                         voxel and uv media), spectral (spectral tracking everywhere),\n"
     "                         per-channel (one channel per path) or hero (one hero channel's\n"
     "                         free flights, all channels weighted by spectral MIS)\n"
+    "  --nee N                volume (default: lights are also sampled from inside the skin,\n"
+    "                         through an exit sampled from the light's side) or surface (at\n"
+    "                         surface vertices only: the estimator before volume NEE)\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --crop x0,y0,x1,y1     render only this window of the frame (pixels, x1/y1 exclusive);\n"
     "                         crops of one frame join with 'skinvdb merge'\n"

@@ -141,6 +141,55 @@ skin_result_t skin_metrics_compare(skin_context_t *ctx, const skin_image_t *a, c
     return SKIN_OK;
 }
 
+skin_result_t skin_metrics_noise(skin_context_t *ctx, const skin_image_t *a, const char *a_name,
+                                 const skin_image_t *b, const char *b_name, const char *const *names,
+                                 skin_metrics_noise_t *out)
+{
+    memset(out, 0, sizeof *out);
+    if (a->width != b->width || a->height != b->height)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %dx%d does not match %s (%dx%d)", a_name, a->width, a->height,
+                          b_name, b->width, b->height);
+    int ia[3], ib[3];
+    skin_result_t r = resolve_channels(ctx, a, a_name, b, b_name, names, 3, ia, ib);
+    if (r != SKIN_OK)
+        return r;
+    int mask = skin_image_find_channel(a, "depth.Z");
+    double threshold = 0.0;
+    out->mask = "depth.Z";
+    if (mask < 0) {
+        mask = skin_image_find_channel(a, "A");
+        threshold = 0.5;
+        out->mask = mask < 0 ? "all" : "A";
+    }
+    size_t pixels = (size_t)a->width * (size_t)a->height;
+    double sum[3] = {0.0, 0.0, 0.0}, mean[3] = {0.0, 0.0, 0.0};
+    long long n = 0;
+    for (size_t p = 0; p < pixels; ++p) {
+        const float *pa = a->pixels + p * (size_t)a->channels, *pb = b->pixels + p * (size_t)b->channels;
+        if (mask >= 0 && !(pa[mask] > threshold))
+            continue;
+        for (int c = 0; c < 3; ++c) {
+            double va = pa[ia[c]], vb = pb[ib[c]];
+            if (!isfinite(va) || !isfinite(vb))
+                return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: non-finite value at pixel (%zu, %zu)",
+                                  isfinite(va) ? b_name : a_name, p % (size_t)a->width, p / (size_t)a->width);
+            double m = 0.5 * (va + vb);
+            sum[c] += 0.5 * (va - vb) * (va - vb) / (m * m + 1e-4);
+            mean[c] += m;
+        }
+        ++n;
+    }
+    if (n == 0)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: no object pixels (%s mask is empty)", a_name, out->mask);
+    for (int c = 0; c < 3; ++c) {
+        out->relvar_rgb[c] = sum[c] / (double)n;
+        out->mean_rgb[c] = mean[c] / (double)n;
+        out->relvar += out->relvar_rgb[c] / 3.0;
+    }
+    out->pixels = n;
+    return SKIN_OK;
+}
+
 skin_result_t skin_metrics_heatmap(skin_context_t *ctx, const skin_image_t *a, const skin_image_t *b,
                                    double scale, skin_image_t *out)
 {

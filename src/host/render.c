@@ -57,6 +57,7 @@ skin_render_options_t skin_render_options_default(void)
     memset(&o, 0, sizeof o);
     o.seed = -1;
     o.estimator = -1;
+    o.nee = -1;
     return o;
 }
 
@@ -379,6 +380,7 @@ static skin_result_t render_build(skin_context_t *ctx, skin_render_t *r, const s
     const skin_integrator_desc_t *in = &scene->integrator;
     int estimator = opt->estimator >= 0 ? opt->estimator : (int)in->estimator;
     kd->settings.estimator = estimator;
+    kd->settings.nee = opt->nee >= 0 ? opt->nee : (int)in->nee;
     kd->settings.rr_depth = in->rr_depth;
     kd->settings.max_depth = opt->max_depth > 0 ? opt->max_depth : in->max_depth;
     /* Far below the epidermis (a fraction of t) and above float noise at the scene's scale. */
@@ -460,7 +462,8 @@ const char *skin_render_estimator_name(const skin_render_t *r)
     switch (r->kd.settings.estimator) {
     case SKIN_ESTIMATOR_PER_CHANNEL: return "per-channel";
     case SKIN_ESTIMATOR_HERO: return "hero";
-    default: return "spectral";
+    case SKIN_ESTIMATOR_SPECTRAL: return "spectral";
+    default: return "chromatic";
     }
 }
 

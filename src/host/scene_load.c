@@ -40,6 +40,7 @@
 _Static_assert(sizeof(skin_camera_type_t) == sizeof(int), "enum fields are int-sized");
 _Static_assert(sizeof(skin_medium_mode_t) == sizeof(int), "enum fields are int-sized");
 _Static_assert(sizeof(skin_estimator_t) == sizeof(int), "enum fields are int-sized");
+_Static_assert(sizeof(skin_nee_t) == sizeof(int), "enum fields are int-sized");
 _Static_assert(SKIN_MICROFACET_BECKMANN == 0 && SKIN_MICROFACET_GGX == 1, "distribution words follow the enum");
 
 /* ---------------------------------------------------------------- words */
@@ -50,7 +51,8 @@ static const char *const scene_object_types[] = {"skin", "diffuse", "dielectric"
 static const char *const scene_shape_words[] = {"mesh", "sphere", "box", NULL};
 static const char *const scene_mode_words[] = {"homogeneous", "uv", "voxel", NULL};
 static const char *const scene_distribution_words[] = {"beckmann", "ggx", NULL};
-static const char *const scene_estimator_words[] = {"spectral", "per-channel", "hero", NULL};
+static const char *const scene_estimator_words[] = {"spectral", "per-channel", "hero", "chromatic", NULL};
+static const char *const scene_nee_words[] = {"volume", "surface", NULL};
 static const char *const scene_majorant_words[] = {"local", "global", NULL};
 
 /* ---------------------------------------------------------------- key tables */
@@ -146,6 +148,7 @@ static const scene_key_t scene_integrator_keys[] = {
     {"spp", SCENE_KIND_INT, SCENE_TYPES_ALL, 0, INTEG(spp), 1, 1000000, NULL},
     {"seed", SCENE_KIND_U64, SCENE_TYPES_ALL, 0, INTEG(seed), 0, INFINITY, NULL},
     {"estimator", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(estimator), 0, 0, scene_estimator_words},
+    {"nee", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(nee), 0, 0, scene_nee_words},
     {"max_depth", SCENE_KIND_INT, SCENE_TYPES_ALL, 0, INTEG(max_depth), 0, 100000, NULL},
     {"rr_depth", SCENE_KIND_INT, SCENE_TYPES_ALL, 0, INTEG(rr_depth), 1, 100000, NULL},
     {"majorant", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(global_majorant), 0, 0, scene_majorant_words},
@@ -178,7 +181,8 @@ static void scene_defaults(skin_scene_desc_t *s)
     s->camera.width = 4.0;
     s->integrator.spp = 64;
     s->integrator.seed = 1;
-    s->integrator.estimator = SKIN_ESTIMATOR_SPECTRAL;
+    s->integrator.estimator = SKIN_ESTIMATOR_CHROMATIC;
+    s->integrator.nee = SKIN_NEE_VOLUME;
     s->integrator.max_depth = 0;
     s->integrator.rr_depth = 8;
     s->integrator.global_majorant = 0;

@@ -10,8 +10,28 @@
  * Surface vertices do next-event estimation (one light sample, MIS with the BSDF's
  * pdf, power heuristic) unless their BSDF is a delta lobe, and sample the BSDF to
  * continue. Escaping rays pick up the infinite lights, MIS-weighted against the light
- * sampling of the vertex they left. Volume vertices do no NEE: a light outside the skin
- * is only reachable through the interface, where the surface vertex connects to it.
+ * sampling of the vertex they left.
+ *
+ * Volume vertices inside skin with a rough surface connect to a light through the
+ * surface (settings.nee == SKIN_NEE_VOLUME, the default; "volume NEE"): a light
+ * direction is sampled at the vertex x, then an exit direction from the light's side —
+ * the rough interface's own sampling from the light direction, in the frame of the
+ * surface normal the path last met (path.skin_normal), refracted into the skin — and the
+ * ray from x back along it finds the exit point y on the surface, with the transmittance
+ * to it by residual ratio tracking. The path x → y → light is then one of three
+ * strategies for the same paths, combined by the power heuristic:
+ *   A  phase sampling at x, free flight to y, light sampling at y (surface NEE),
+ *   B  phase sampling at x, free flight to y, BSDF sampling at y, escape to the light,
+ *   C  light sampling at x, exit sampling from the light's side, transmittance x → y;
+ * densities in (direction at x) × (light direction): A = p_phase l, B = p_phase b,
+ * C = l p_exit (l the light's solid-angle pdf, b the BSDF's; for a delta light only A and
+ * C exist, in the direction at x alone). A and B learn of C through the path's record of
+ * its last volume vertex (vnee_*), kept from the scattering to the exit after it. The
+ * weights depend on directions only, so A and B may sample the transmittance to y by free
+ * flight while C estimates it; each strategy is unbiased for its weighted share. pbrt-v4
+ * and Mitsuba 3 stop shadow rays at dielectrics and have no C; it is what lets a sun be
+ * seen from inside the skin without the surface's narrow refraction lobe being hit by
+ * chance. settings.nee == SKIN_NEE_SURFACE keeps A and B only (the previous estimator).
  *
  * Geometric normals come from the mesh (counter-clockwise from outside, so outward);
  * the shading frame is the interpolated vertex normal, and a sample whose direction
@@ -24,6 +44,11 @@
 #include "kernel/embree_ray.h"
 
 #include "skin/phase.h"
+
+/* Volume NEE is tried with a probability that follows the transmittance its connection
+ * can at best have (vnee_probability), never below this floor: C stays a strategy
+ * everywhere, and the effort goes where its contributions are. */
+#define SKIN_VNEE_MIN_PROBABILITY 0.005f
 
 /* Events after which a path is abandoned as a leak (never reached by sane scenes). */
 #define PATH_MAX_EVENTS (1u << 22)
@@ -42,6 +67,17 @@ typedef struct path_state {
     int first_hit_done;     /* normal/depth AOVs recorded */
     float mis_pdf;          /* solid-angle pdf of the last BSDF sample; 0: camera or delta (no MIS) */
     skin_rgb_t pdf_ratio;   /* hero estimator: p_k(path) / mean_j p_j(path) per channel k (mean 1) */
+    skin_vec3_t skin_normal; /* unit, outward: shading normal of the last outer-surface vertex of the
+                                object the path is in (volume NEE's exit frame) */
+    skin_vec3_t skin_point;  /* that vertex's position, scene units (the depth of volume vertices) */
+    /* The last volume vertex while its flight and the exit after it are strategies A and B
+     * of volume NEE (see the top of the file); vnee_phase_pdf = 0 when there is none. */
+    float vnee_phase_pdf;    /* phase pdf of the direction sampled there, per sr */
+    float vnee_probability;  /* the probability with which C was tried there, (0, 1] */
+    skin_vec3_t vnee_origin; /* its position, scene units */
+    skin_vec3_t vnee_dir;    /* the direction sampled there, unit */
+    skin_vec3_t vnee_normal; /* skin_normal there: the frame its exit sampling used */
+    int vnee_object;         /* the skin object it is in */
 } path_state_t;
 
 /* A ray-surface intersection with its frame. */
@@ -204,10 +240,58 @@ static int survive(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t 
 
 /* ---------------------------------------------------------------- surfaces */
 
-/* Next-event estimation at a dielectric interface vertex: wo (local) is the way back. */
+/* The shading frame of an interface hit met travelling along `dir`, and wo = -dir in it;
+ * the geometric normal's frame where the shading normal puts wo on the wrong side. */
+static void interface_frame(const surface_hit_t *hit, skin_vec3_t dir, skin_frame_t *frame, skin_vec3_t *wo)
+{
+    int from_outside = skin_vec3_dot(dir, hit->ng) < 0.0f;
+    *frame = skin_frame_from_normal(hit->ns);
+    *wo = skin_frame_to_local(frame, skin_vec3_neg(dir));
+    if ((wo->z > 0.0f) != from_outside) {
+        *frame = skin_frame_from_normal(hit->ng);
+        *wo = skin_frame_to_local(frame, skin_vec3_neg(dir));
+    }
+}
+
+/* ---------------------------------------------------------------- volume NEE: densities */
+
+/* Volume NEE's density (per sr at the volume vertex) of leaving along `d` towards the
+ * surface, given the light direction `to_light` and the exit frame's normal: the rough
+ * interface's pdf of sampling wi = -d from wo = to_light, 0 where the light lies below the
+ * frame's horizon or -d is not a transmission. */
+static float vnee_exit_pdf(const skin_interface_t *bsdf, skin_vec3_t normal, skin_vec3_t to_light, skin_vec3_t d)
+{
+    skin_frame_t frame = skin_frame_from_normal(normal);
+    skin_vec3_t wo = skin_frame_to_local(&frame, to_light), wi = skin_frame_to_local(&frame, skin_vec3_neg(d));
+    if (!(wo.z > 0.0f) || !(wi.z < 0.0f))
+        return 0.0f;
+    return skin_interface_pdf(bsdf, wo, wi);
+}
+
+/* The direction of light `ls` (sampled at some point) as seen from p: a point light's
+ * position is where it is, every other light is a direction. */
+static skin_vec3_t light_direction_from(const skin_kernel_data_t *kd, const skin_light_sample_t *ls, skin_vec3_t p)
+{
+    const skin_light_t *light = &kd->lights->lights[ls->light_index];
+    if (light->kind != SKIN_LIGHT_KIND_POINT)
+        return ls->wi;
+    return skin_vec3_normalize(skin_vec3_sub(light->position, p));
+}
+
+/* C's density relative to A's in the direction at the volume vertex (p_exit / p_phase) for
+ * the path's recorded vertex, light sample `ls` and light direction `to_light` there. */
+static float vnee_ratio(const path_state_t *path, const skin_interface_t *bsdf, skin_vec3_t to_light)
+{
+    return path->vnee_probability * vnee_exit_pdf(bsdf, path->vnee_normal, to_light, path->vnee_dir) /
+           path->vnee_phase_pdf;
+}
+
+/* Next-event estimation at a dielectric interface vertex: wo (local) is the way back.
+ * `vnee`: the path reached this exit from a volume vertex that did volume NEE (A's weight
+ * then counts C). */
 static void interface_nee(const skin_kernel_data_t *kd, const path_state_t *path, const surface_hit_t *hit,
-                          const skin_frame_t *frame, const skin_interface_t *bsdf, skin_vec3_t wo, skin_rng_t *rng,
-                          skin_render_stats_t *stats, skin_film_sample_t *out)
+                          const skin_frame_t *frame, const skin_interface_t *bsdf, skin_vec3_t wo, int vnee,
+                          skin_rng_t *rng, skin_render_stats_t *stats, skin_film_sample_t *out)
 {
     float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
     skin_light_sample_t ls;
@@ -226,6 +310,11 @@ static void interface_nee(const skin_kernel_data_t *kd, const path_state_t *path
     if (!unoccluded(kd, spawn(kd, hit->p, hit->ng, ls.wi), ls.wi, ls.distance, stats))
         return;
     float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
+    if (vnee) {
+        float r = vnee_ratio(path, bsdf, light_direction_from(kd, &ls, path->vnee_origin));
+        float l = ls.is_delta ? 1.0f : ls.pdf, b = ls.is_delta ? 0.0f : bsdf_pdf, c = l * r;
+        weight = l * l / (l * l + b * b + c * c);
+    }
     float scale = f * wi.z * weight / ls.pdf;
     /* Light reflected off skin the path has not entered yet is the specular AOV's, whether
      * the light or the BSDF sampled it. */
@@ -240,14 +329,15 @@ static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, con
 {
     const skin_kernel_object_t *obj = &kd->objects[geom->object];
     int from_outside = skin_vec3_dot(path->dir, hit->ng) < 0.0f;
-    skin_frame_t frame = skin_frame_from_normal(hit->ns);
-    skin_vec3_t wo = skin_frame_to_local(&frame, skin_vec3_neg(path->dir));
-    if ((wo.z > 0.0f) != from_outside) { /* shading normal disagrees: use the geometric one */
-        frame = skin_frame_from_normal(hit->ng);
-        wo = skin_frame_to_local(&frame, skin_vec3_neg(path->dir));
-    }
+    skin_frame_t frame;
+    skin_vec3_t wo;
+    interface_frame(hit, path->dir, &frame, &wo);
+    /* The exit after a volume NEE vertex: A and B of its MIS (the record is dropped below
+     * unless the path leaves the skin here, for B's escape). */
+    int vnee = path->vnee_phase_pdf > 0.0f && !from_outside && geom->kind == SKIN_GEOM_SKIN_OUTER &&
+               geom->object == path->object;
     if (!skin_interface_is_specular(&obj->interface))
-        interface_nee(kd, path, hit, &frame, &obj->interface, wo, rng, stats, out);
+        interface_nee(kd, path, hit, &frame, &obj->interface, wo, vnee, rng, stats, out);
 
     float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
     skin_interface_sample_t s = skin_interface_sample(&obj->interface, wo, u1, u2, u3);
@@ -267,6 +357,8 @@ static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, con
         return 0;
     path->throughput = skin_rgb_scale(path->throughput, s.weight);
     path->mis_pdf = (s.flags & SKIN_INTERFACE_SPECULAR) ? 0.0f : s.pdf;
+    if (!(vnee && !reflected && !(s.flags & SKIN_INTERFACE_SPECULAR)))
+        path->vnee_phase_pdf = 0.0f;
     if (geom->kind == SKIN_GEOM_SKIN_OUTER) {
         if (!path->entered_skin && from_outside && reflected)
             path->specular_path = 1;
@@ -274,6 +366,10 @@ static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, con
             path->object = from_outside ? geom->object : -1;
             path->layer = SKIN_LAYER_EPIDERMIS;
             path->entered_skin |= from_outside;
+        }
+        if (from_outside != reflected) { /* now inside, next to this point */
+            path->skin_normal = frame.n;
+            path->skin_point = hit->p;
         }
     }
     path->origin = spawn(kd, hit->p, hit->ng, wi);
@@ -321,6 +417,8 @@ static int shade_surface(const skin_kernel_data_t *kd, path_state_t *path, const
 {
     const skin_kernel_geom_t *geom = &kd->geoms[hit->geom];
     stats->surface_events++;
+    if (geom->kind != SKIN_GEOM_SKIN_OUTER)
+        path->vnee_phase_pdf = 0.0f; /* only the skin's own exit continues a volume NEE record */
     switch (geom->kind) {
     case SKIN_GEOM_SKIN_OUTER:
     case SKIN_GEOM_DIELECTRIC:
@@ -463,35 +561,241 @@ static void hero_flight(const skin_medium_t *medium, const skin_tracking_ray_t *
         hero_flight_null(medium, ray, path, rng, stats, ev);
 }
 
+/* ---------------------------------------------------------------- volume NEE */
+
+/* From x inside the path's skin object along d to the object's outer surface: the hit
+ * there (*exit) and the transmittance of the media on the way (*transmittance, residual
+ * ratio tracking; exact in homogeneous layers), crossing the index-matched layer boundary
+ * as often as it lies across. 0 when the ray meets anything else first (another object,
+ * nothing: a leak) or the transmittance vanishes. */
+static int trace_to_exit(const skin_kernel_data_t *kd, const path_state_t *path, skin_vec3_t x, skin_vec3_t d,
+                         skin_rng_t *rng, skin_render_stats_t *stats, surface_hit_t *exit, skin_rgb_t *transmittance)
+{
+    const skin_kernel_object_t *obj = &kd->objects[path->object];
+    int layer = path->layer;
+    skin_vec3_t origin = x;
+    *transmittance = skin_rgb_splat(1.0f);
+    for (int crossing = 0; crossing < 16; ++crossing) {
+        surface_hit_t hit;
+        if (!cast(kd, origin, d, INFINITY, stats, &hit))
+            return 0;
+        const skin_medium_t *medium = obj->voxel ? &obj->volume : &obj->layer[layer];
+        skin_tracking_ray_t ray = {origin, d, 0.0f, hit.t};
+        skin_rgb_t t = skin_tracking_transmittance(medium, &ray, SKIN_TRACKING_RESIDUAL_RATIO,
+                                                   SKIN_TRACKING_MAJORANT_MAX, rng, &stats->tracking);
+        *transmittance = skin_rgb_mul(*transmittance, t);
+        const skin_kernel_geom_t *geom = &kd->geoms[hit.geom];
+        if (!(skin_rgb_max(*transmittance) > 0.0f) || geom->object != path->object)
+            return 0;
+        int outward = skin_vec3_dot(d, hit.ng) > 0.0f;
+        if (geom->kind == SKIN_GEOM_SKIN_OUTER) {
+            *exit = hit;
+            return outward;
+        }
+        if (geom->kind != SKIN_GEOM_SKIN_INNER)
+            return 0;
+        layer = outward ? SKIN_LAYER_EPIDERMIS : SKIN_LAYER_DERMIS;
+        origin = spawn(kd, hit.p, hit.ng, d);
+    }
+    return 0;
+}
+
+/* The probability q of trying C at volume vertex x: e^(-sigma depth), the transmittance
+ * of the least attenuated channel the path still carries over x's depth below the surface
+ * point it last met, along that point's normal (a flat-surface estimate, which only steers
+ * effort: measured on the bench's sphere, trying C everywhere costs 1.5x the time for 5 %
+ * less variance). A and B take over wherever C is not tried, and the weights count q. */
+static float vnee_probability(const path_state_t *path, const skin_medium_t *medium, skin_vec3_t x)
+{
+    float depth = skin_vec3_dot(skin_vec3_sub(path->skin_point, x), path->skin_normal);
+    float sigma = INFINITY;
+    for (int k = 0; k < 3; ++k)
+        if (path->throughput.v[k] != 0.0f)
+            sigma = fminf(sigma, medium->sigma_min_global.v[k]);
+    if (!(depth > 0.0f) || !(sigma < INFINITY))
+        return 1.0f;
+    return fmaxf(SKIN_VNEE_MIN_PROBABILITY, fminf(1.0f, expf(-sigma * depth)));
+}
+
+/*
+ * Strategy C at volume vertex x (see the top of the file): a light sample at x, an exit
+ * direction sampled by the interface from the light's side in the frame of
+ * path->skin_normal, the transmittance to the exit point y and the interface there.
+ * d_in is the travel direction into x, `phase` the phase function there.
+ */
+static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, skin_vec3_t x, skin_vec3_t d_in,
+                       const skin_phase_t *phase, float probability, skin_rng_t *rng, skin_render_stats_t *stats,
+                       skin_film_sample_t *out)
+{
+    const skin_interface_t *bsdf = &kd->objects[path->object].interface;
+    float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
+    float v1 = skin_rng_uniform(rng), v2 = skin_rng_uniform(rng), v3 = skin_rng_uniform(rng);
+    skin_light_sample_t ls;
+    if (!skin_light_sample(kd->lights, x, u1, u2, u3, &ls))
+        return;
+    skin_frame_t frame = skin_frame_from_normal(path->skin_normal);
+    skin_vec3_t wo = skin_frame_to_local(&frame, ls.wi);
+    if (!(wo.z > 0.0f))
+        return;
+    skin_interface_sample_t s = skin_interface_sample(bsdf, wo, v1, v2, v3);
+    if (!(s.flags & SKIN_INTERFACE_TRANSMISSION) || !(s.wi.z < 0.0f) || !(s.pdf > 0.0f))
+        return;
+    skin_vec3_t d = skin_vec3_neg(skin_frame_to_world(&frame, s.wi));
+    float phase_value = skin_phase_eval(phase, d_in, d);
+
+    surface_hit_t y;
+    skin_rgb_t transmittance;
+    if (!trace_to_exit(kd, path, x, d, rng, stats, &y, &transmittance))
+        return;
+    skin_frame_t frame_y;
+    skin_vec3_t wo_y;
+    interface_frame(&y, d, &frame_y, &wo_y);
+    /* The light from y: a point light moves with the point, the others do not. */
+    skin_vec3_t to_light = ls.wi;
+    skin_rgb_t Li = ls.Li;
+    float distance = ls.distance;
+    const skin_light_t *light = &kd->lights->lights[ls.light_index];
+    if (light->kind == SKIN_LIGHT_KIND_POINT) {
+        skin_vec3_t to = skin_vec3_sub(light->position, y.p);
+        float dist2 = skin_vec3_dot(to, to);
+        if (!(dist2 > 0.0f))
+            return;
+        distance = sqrtf(dist2);
+        to_light = skin_vec3_scale(to, 1.0f / distance);
+        Li = skin_rgb_scale(light->color, 1.0f / dist2);
+    }
+    if (skin_vec3_dot(to_light, y.ng) <= 0.0f)
+        return;
+    skin_vec3_t wi_y = skin_frame_to_local(&frame_y, to_light);
+    if (wi_y.z <= 0.0f)
+        return;
+    float bsdf_pdf;
+    float f = skin_interface_eval_pdf(bsdf, wo_y, wi_y, &bsdf_pdf);
+    if (!(f > 0.0f) || !unoccluded(kd, spawn(kd, y.p, y.ng, to_light), to_light, distance, stats))
+        return;
+    float phase_pdf = skin_phase_pdf(phase, d_in, d);
+    float l = ls.is_delta ? 1.0f : ls.pdf, b = ls.is_delta ? 0.0f : bsdf_pdf;
+    float c = l * probability * s.pdf / phase_pdf; /* C relative to A's p_phase */
+    float weight = phase_pdf > 0.0f ? c * c / (l * l + b * b + c * c) : 1.0f;
+    float scale = phase_value * f * wi_y.z * weight / (ls.pdf * probability * s.pdf);
+    skin_rgb_t contribution = skin_rgb_mul(skin_rgb_mul(path->throughput, transmittance), skin_rgb_scale(Li, scale));
+    add_light(path, 0, contribution, out);
+}
+
+/*
+ * The chromatic estimator's flight in a homogeneous layer (Cycles' random walk; Chiang et
+ * al. 2016): a channel c is picked with probability P_c proportional to throughput_c ×
+ * albedo_c, the distance t is drawn from Exp(sigma_t,c), and every channel is weighted by
+ * the mixture density over the choice,
+ *   collision at t:      w_k *= sigma_s,k e^(-sigma_t,k t) / sum_c P_c sigma_t,c e^(-sigma_t,c t)
+ *   boundary at d < t:   w_k *= e^(-sigma_t,k d) / sum_c P_c e^(-sigma_t,c d)
+ * (one-sample MIS over the channels, balance heuristic). Because P_c follows the
+ * throughput, a collision never raises a channel above sum_c w_c albedo_c: the weights stay
+ * bounded over the hundreds of collisions of a path in skin. The distance is drawn before
+ * the scene is cast, and the cast only reaches that far: deep inside a layer a short ray
+ * finds nothing, and costs little. Absorption is folded into the weights.
+ */
+static int chromatic_flight(const skin_kernel_data_t *kd, const skin_medium_t *medium, path_state_t *path,
+                            skin_rng_t *rng, skin_render_stats_t *stats, surface_hit_t *hit,
+                            skin_tracking_event_t *ev)
+{
+    const skin_medium_homogeneous_t *h = &medium->data.homogeneous;
+    float sigma_t[3], weight[3], total = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        sigma_t[k] = h->sigma_a.v[k] + h->sigma_s.v[k];
+        weight[k] = sigma_t[k] > 0.0f ? fabsf(path->throughput.v[k]) * h->sigma_s.v[k] / sigma_t[k] : 0.0f;
+        total += weight[k];
+    }
+    if (!(total > 0.0f)) { /* nothing scatters: the flight can only be absorbed or cross */
+        for (int k = 0; k < 3; ++k)
+            weight[k] = fabsf(path->throughput.v[k]);
+        total = weight[0] + weight[1] + weight[2];
+        if (!(total > 0.0f))
+            return 0;
+    }
+    float u = skin_rng_uniform(rng) * total;
+    int c = u < weight[0] ? 0 : (u < weight[0] + weight[1] ? 1 : 2);
+    if (!(weight[c] > 0.0f))
+        c = weight[2] > 0.0f ? 2 : (weight[1] > 0.0f ? 1 : 0);
+    float t = sigma_t[c] > 0.0f ? -logf(1.0f - skin_rng_uniform(rng)) / sigma_t[c] : INFINITY;
+    int has_hit = cast(kd, path->origin, path->dir, t, stats, hit);
+    float d = has_hit ? hit->t : t, mixture = 0.0f, transmittance[3];
+    if (!has_hit && !(d < INFINITY))
+        return -1; /* no boundary in a medium that does not scatter: a leak */
+    for (int k = 0; k < 3; ++k) {
+        transmittance[k] = expf(-sigma_t[k] * d);
+        mixture += weight[k] / total * (has_hit ? transmittance[k] : sigma_t[k] * transmittance[k]);
+    }
+    stats->tracking.lookups++;
+    if (!(mixture > 0.0f))
+        return 0;
+    for (int k = 0; k < 3; ++k)
+        path->throughput.v[k] *= (has_hit ? transmittance[k] : h->sigma_s.v[k] * transmittance[k]) / mixture;
+    ev->type = has_hit ? SKIN_TRACKING_ESCAPE : SKIN_TRACKING_SCATTER;
+    ev->t = d;
+    ev->p = skin_vec3_madd(path->origin, path->dir, d);
+    ev->coef.sigma_a = h->sigma_a;
+    ev->coef.sigma_s = h->sigma_s;
+    ev->coef.g = h->g;
+    ev->coef.region = 0;
+    ev->throughput = path->throughput;
+    if (!has_hit)
+        stats->tracking.real_collisions++;
+    return has_hit ? 2 : 1;
+}
+
 /* One flight inside the current skin layer. 0 ends the path. */
 static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t *rng,
                        skin_render_stats_t *stats, skin_film_sample_t *out)
 {
     surface_hit_t hit;
-    int has_hit = cast(kd, path->origin, path->dir, INFINITY, stats, &hit);
     const skin_kernel_object_t *obj = &kd->objects[path->object];
     const skin_medium_t *medium = obj->voxel ? &obj->volume : &obj->layer[path->layer];
-    skin_tracking_ray_t ray = {path->origin, path->dir, 0.0f, has_hit ? hit.t : INFINITY};
     skin_tracking_event_t ev;
-    if (kd->settings.estimator == SKIN_ESTIMATOR_HERO) {
-        hero_flight(medium, &ray, path, rng, stats, &ev);
-    } else if (path->channel >= 0) {
-        skin_tracking_per_channel(medium, &ray, path->channel, path->throughput, SKIN_TRACKING_ABSORB_WEIGHT, rng,
-                                  &stats->tracking, &ev);
+    int has_hit;
+    if (kd->settings.estimator == SKIN_ESTIMATOR_CHROMATIC && medium->type == SKIN_MEDIUM_HOMOGENEOUS) {
+        int flight = chromatic_flight(kd, medium, path, rng, stats, &hit, &ev);
+        if (flight <= 0) {
+            stats->leaks += flight < 0;
+            return 0;
+        }
+        has_hit = flight == 2;
     } else {
-        skin_tracking_options_t opt = {SKIN_TRACKING_ABSORB_WEIGHT, 1};
-        skin_tracking_spectral(medium, &ray, path->throughput, &opt, rng, &stats->tracking, &ev);
+        has_hit = cast(kd, path->origin, path->dir, INFINITY, stats, &hit);
+        skin_tracking_ray_t ray = {path->origin, path->dir, 0.0f, has_hit ? hit.t : INFINITY};
+        if (kd->settings.estimator == SKIN_ESTIMATOR_HERO) {
+            hero_flight(medium, &ray, path, rng, stats, &ev);
+        } else if (path->channel >= 0) {
+            skin_tracking_per_channel(medium, &ray, path->channel, path->throughput, SKIN_TRACKING_ABSORB_WEIGHT,
+                                      rng, &stats->tracking, &ev);
+        } else {
+            skin_tracking_options_t opt = {SKIN_TRACKING_ABSORB_WEIGHT, 1};
+            skin_tracking_spectral(medium, &ray, path->throughput, &opt, rng, &stats->tracking, &ev);
+        }
+        if (kd->settings.estimator != SKIN_ESTIMATOR_HERO)
+            path->throughput = ev.throughput;
     }
-    if (kd->settings.estimator != SKIN_ESTIMATOR_HERO)
-        path->throughput = ev.throughput;
 
     if (ev.type == SKIN_TRACKING_SCATTER) {
         stats->volume_events++;
         skin_phase_t phase = skin_phase_make(ev.coef.g);
+        float q = kd->settings.nee == SKIN_NEE_VOLUME && !skin_interface_is_specular(&obj->interface)
+                      ? vnee_probability(path, medium, ev.p)
+                      : 0.0f;
+        int vnee = q > 0.0f;
+        if (vnee && (q >= 1.0f || skin_rng_uniform(rng) < q))
+            volume_nee(kd, path, ev.p, path->dir, &phase, q, rng, stats, out);
         float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng);
+        skin_phase_sample_t ps = skin_phase_sample(&phase, path->dir, u1, u2);
         path->origin = ev.p;
-        path->dir = skin_phase_sample(&phase, path->dir, u1, u2).d_out;
+        path->dir = ps.d_out;
         path->mis_pdf = 0.0f;
+        path->vnee_phase_pdf = vnee ? ps.pdf : 0.0f;
+        path->vnee_probability = q;
+        path->vnee_origin = ev.p;
+        path->vnee_dir = ps.d_out;
+        path->vnee_normal = path->skin_normal;
+        path->vnee_object = path->object;
         return survive(kd, path, rng);
     }
     if (ev.type != SKIN_TRACKING_ESCAPE)
@@ -540,6 +844,11 @@ void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, sk
             float light_pdf = 0.0f;
             skin_rgb_t L = skin_light_eval_infinite(kd->lights, path.dir, &light_pdf);
             float weight = path.mis_pdf > 0.0f ? power_heuristic(path.mis_pdf, light_pdf) : 1.0f;
+            if (path.vnee_phase_pdf > 0.0f && path.mis_pdf > 0.0f) { /* B after a volume NEE vertex */
+                float c = light_pdf * vnee_ratio(&path, &kd->objects[path.vnee_object].interface, path.dir);
+                float b = path.mis_pdf;
+                weight = b * b / (b * b + light_pdf * light_pdf + c * c);
+            }
             add_light(&path, 0, skin_rgb_mul(path.throughput, skin_rgb_scale(L, weight)), out);
             return;
         }

@@ -232,7 +232,7 @@ static void test_defaults(void)
     SKIN_CHECK(s.camera.type == SKIN_CAMERA_PERSPECTIVE && s.camera.fov_deg == 30.0 && s.camera.width == 4.0);
     SKIN_CHECK(s.camera.up[0] == 0 && s.camera.up[1] == 1 && s.camera.up[2] == 0);
     SKIN_CHECK(s.camera.width_px == 64 && s.camera.height_px == 48);
-    SKIN_CHECK(s.integrator.spp == 64 && s.integrator.seed == 1u && s.integrator.estimator == SKIN_ESTIMATOR_SPECTRAL);
+    SKIN_CHECK(s.integrator.spp == 64 && s.integrator.seed == 1u && s.integrator.estimator == SKIN_ESTIMATOR_CHROMATIC && s.integrator.nee == SKIN_NEE_VOLUME);
     SKIN_CHECK(s.integrator.max_depth == 0 && s.integrator.rr_depth == 8 && s.integrator.global_majorant == 0);
     SKIN_CHECK(s.film.exposure == 0.0 && s.film.half == 0);
     if (SKIN_CHECK(s.object_count == 2)) {
@@ -329,8 +329,8 @@ static const test_error_case_t test_key_cases[] = {
     {"{" CAMERA ", \"lights\": [{\"type\": \"point\", \"position\": [0, 0, 0], \"radiance\": [1, 1, 1]}]}", BAD,
      "scene.json: lights[0].radiance: not a key of a point light (only of background lights)"},
     {"{" CAMERA ", \"integrator\": {\"samples\": 4}}", BAD,
-     "scene.json: integrator.samples: unknown key (integrator takes: spp, seed, estimator, max_depth, rr_depth, "
-     "majorant)"},
+     "scene.json: integrator.samples: unknown key (integrator takes: spp, seed, estimator, nee, max_depth, "
+     "rr_depth, majorant)"},
     /* wrong types */
     {SKIN_OBJ(", \"roughness\": \"rough\""), BAD,
      "scene.json: objects[0].roughness: expected a number in [0, 1], got \"rough\""},

@@ -108,8 +108,8 @@ static void test_box_matches_slab(void)
     p.threads = 2;
     skin_slab_result_t slab;
     SKIN_CHECK(skin_slab_run(&ctx, &p, &slab) == SKIN_OK);
-    const char *names[3] = {"spectral", "per-channel", "hero"};
-    for (int estimator = 0; estimator < 3; ++estimator) {
+    const char *names[4] = {"spectral", "per-channel", "hero", "chromatic"};
+    for (int estimator = 0; estimator < 4; ++estimator) {
         skin_render_summary_t summary;
         skin_film_t *film = render_text_with(json, 2, NULL, estimator, &summary);
         if (!film)

@@ -250,14 +250,16 @@ static void note_agreement(const char *what, const skin_fixture_agreement_t *g)
               "block sigma %.4f", what, g->bad, g->compared, g->mean_rel, g->mean_sigma, g->mean_abs, g->block_sigma);
 }
 
-/* Scene: fov, directional irradiance, mode, coefficients, the optional volume key, spp. */
+/* Scene: fov, directional irradiance, mode, coefficients, the optional volume key, spp. Spectral
+ * tracking in every mode (the default, chromatic, samples homogeneous layers without null
+ * collisions), so that the null-collision counts of the modes compare. */
 #define UV_SCENE                                                                                                     \
     "{\"unit_mm\": 10, \"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"fov\": %s, \"resolution\": [24, 24]},"  \
     " \"lights\": [{\"type\": \"background\", \"radiance\": [1, 1, 1]},"                                             \
     "   {\"type\": \"directional\", \"direction\": [-0.4, -0.5, -1], \"irradiance\": [%s]}],"                        \
     " \"objects\": [{\"type\": \"skin\", \"mesh\": \"uv_sphere.obj\", \"mode\": \"%s\", \"coefficients\": \"%s\", %s" \
     "   \"melanin\": 0.05, \"blend\": 0.6, \"hemoglobin\": 0.03, \"thickness_mm\": 0.1, \"dermis_depth_mm\": 2}],"   \
-    " \"integrator\": {\"spp\": %d, \"seed\": 4}}"
+    " \"integrator\": {\"spp\": %d, \"seed\": 4, \"estimator\": \"spectral\"}}"
 
 #define UV_VOLUME "\"volume\": \"uv_sphere.nvdb\","
 
