@@ -100,19 +100,27 @@ add_library(skin_kernel STATIC
 target_include_directories(skin_kernel PUBLIC include PRIVATE src)
 target_link_libraries(skin_kernel PUBLIC m)
 
-# skin_io: images (OpenImageIO adapter for reading and PNG, OpenEXRCore for EXR writes).
+# skinvdb_oiio: the OpenImageIO adapter as a module of its own, opened on first use
+# (src/adapters/oiio_image.h says why: OIIO's 264 libraries cost 0.3 s per process start).
+add_library(skinvdb_oiio MODULE src/adapters/oiio_image.cpp)
+target_include_directories(skinvdb_oiio PRIVATE include src)
+target_link_libraries(skinvdb_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(skinvdb_oiio PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# skin_io: images (reading and PNG through the OIIO module, OpenEXRCore for EXR writes).
 add_library(skin_io STATIC
-  # --- io: images (begin)
   src/io/image.c
   src/io/exr_write.c
   src/io/exr_header.c
   src/io/png_check.c
-  src/adapters/oiio_image.cpp
-  # --- io: images (end)
+  src/io/oiio_loader.c
 )
 target_include_directories(skin_io PUBLIC include PRIVATE src)
 find_package(ZLIB REQUIRED)
-target_link_libraries(skin_io PUBLIC skin_host PRIVATE OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore ZLIB::ZLIB)
+target_compile_definitions(skin_io PRIVATE SKIN_OIIO_MODULE_PATH="$<TARGET_FILE:skinvdb_oiio>")
+target_link_libraries(skin_io PUBLIC skin_host ${CMAKE_DL_LIBS} Threads::Threads PRIVATE OpenEXR::OpenEXRCore ZLIB::ZLIB)
+add_dependencies(skin_io skinvdb_oiio)
 
 # --- mesh (begin)
 # skin_mesh: skin meshes (OpenMesh adapter for OBJ/PLY/OFF), welding, checks, inner offset.

@@ -368,6 +368,37 @@ static skin_result_t load_thickness(skin_context_t *ctx, voxelize_run_t *run)
     return SKIN_OK;
 }
 
+/*
+ * The default voxel's bound from the geometry. The epidermis is where the trilinear sdf
+ * exceeds -t; across a surface of radius of curvature R the sdf bends by about 1 / R in
+ * both tangent directions, so its trilinear interpolant over voxels of size h is off by up
+ * to h² / (4 R), and the level set -t moves by as much: a thickness error (and, through
+ * the melanin it holds, a bias in the render: 5 % in red on the head with 2.26 mm voxels).
+ * Keeping that below SKIN_VOXELIZE_THICKNESS_ERROR of the thinnest t at the mesh's median
+ * radius of curvature gives h <= sqrt(4 e t R); a texel footprint above it is capped (and
+ * said).
+ */
+static skin_result_t curvature_cap(skin_context_t *ctx, voxelize_run_t *run)
+{
+    skin_voxelize_summary_t *s = run->sum;
+    double radius;
+    skin_result_t rc = skin_mesh_curvature_radius(ctx, &run->mesh, SKIN_VOXELIZE_CURVATURE_QUANTILE, &radius);
+    if (rc != SKIN_OK)
+        return rc;
+    s->curvature_radius_mm = radius * run->opt.unit_mm;
+    double cap = sqrt(4.0 * SKIN_VOXELIZE_THICKNESS_ERROR * s->thickness_min_mm * s->curvature_radius_mm);
+    if (cap < s->voxel_mm) {
+        skin_note(ctx, "voxel size %.4g mm: the texel footprint (%.4g mm) capped by the surface's curvature (median "
+                       "radius %.4g mm: the trilinear epidermis would be off by %.0f %% of t = %.4g mm)",
+                  cap, s->voxel_mm, s->curvature_radius_mm,
+                  100.0 * s->voxel_mm * s->voxel_mm / (4.0 * s->curvature_radius_mm * s->thickness_min_mm),
+                  s->thickness_min_mm);
+        s->voxel_mm = cap;
+        s->voxel_from_texels = 2;
+    }
+    return SKIN_OK;
+}
+
 /* Voxel sizes, band widths and the memory estimate, before any large allocation. */
 static skin_result_t plan(skin_context_t *ctx, voxelize_run_t *run)
 {
@@ -380,6 +411,9 @@ static skin_result_t plan(skin_context_t *ctx, voxelize_run_t *run)
     if (s->voxel_mm == 0.0) {
         s->voxel_mm = sqrt(s->surface_area_mm2 / (double)s->texels);
         s->voxel_from_texels = 1;
+        skin_result_t rc = curvature_cap(ctx, run);
+        if (rc != SKIN_OK)
+            return rc;
     }
     s->dermis_voxel_mm = o->dermis_voxel_mm > 0.0 ? o->dermis_voxel_mm : 2.0 * s->voxel_mm;
     s->unit_mm = o->unit_mm;
@@ -424,7 +458,7 @@ static skin_result_t plan(skin_context_t *ctx, voxelize_run_t *run)
     if (reach / run->voxel_scene > 1e9)
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--voxel-mm: %g mm is too small for a mesh reaching %g scene units",
                           s->voxel_mm, reach);
-    if (s->voxel_from_texels)
+    if (s->voxel_from_texels == 1)
         skin_note(ctx, "voxel size %.4g mm: the texel footprint, sqrt(%.6g mm² / %llu texels)", s->voxel_mm,
                   s->surface_area_mm2, (unsigned long long)s->texels);
     return SKIN_OK;

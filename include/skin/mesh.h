@@ -132,6 +132,15 @@ skin_result_t skin_mesh_offset(skin_context_t *ctx, const skin_mesh_t *mesh, flo
 void skin_mesh_destroy(skin_mesh_t *mesh);
 
 /*
+ * How tightly the surface curves: per triangle edge, the radius over which the vertex
+ * normals at its ends turn by their angle (length / angle: R exactly on a sphere's
+ * vertices), and of those the `quantile` (0..1, by count; 0.5 the median, 0.05 the most
+ * curved places). Scene units; INFINITY for a flat mesh. Errors: SKIN_ERR_NOMEM.
+ */
+skin_result_t skin_mesh_curvature_radius(skin_context_t *ctx, const skin_mesh_t *mesh, double quantile,
+                                         double *radius);
+
+/*
  * One line stating the repairs in `report` ("<name>: repaired: ...") into buf; returns
  * how many kinds of repair it names (0: nothing was repaired, buf holds "").
  */

@@ -70,6 +70,10 @@ SKIN_EXTERN_C_BEGIN
 #define SKIN_VOXELIZE_SHELL_INTERIOR 3.0  /* beyond the epidermis thickness */
 #define SKIN_VOXELIZE_DERMIS_EXTERIOR 2.0
 #define SKIN_VOXELIZE_DERMIS_INTERIOR 2.0 /* beyond the dermis band depth D */
+/* The default voxel size's geometric bound (voxelize.c, curvature_cap): the trilinear
+ * epidermis may be off by this share of t at the mesh's median radius of curvature. */
+#define SKIN_VOXELIZE_THICKNESS_ERROR 0.05
+#define SKIN_VOXELIZE_CURVATURE_QUANTILE 0.5
 /* Repair: radius of the level-set round trip, in shell voxels (closes holes up to ~2r). */
 #define SKIN_VOXELIZE_REPAIR_VOXELS 2.0
 /* Peak bytes per band voxel, for the memory estimate: the bundled head at its default 0.57 mm
@@ -139,7 +143,8 @@ typedef struct skin_voxelize_summary {
     double surface_area_mm2;
     uint64_t texels;               /* width × height of the coefficient texture */
     double voxel_mm;               /* shell voxel size used */
-    int voxel_from_texels;         /* 1: voxel_mm is the texel-footprint default */
+    int voxel_from_texels;         /* 1: voxel_mm is the texel-footprint default; 2: that capped by curvature */
+    double curvature_radius_mm;    /* the mesh's median radius of curvature (default voxel size only) */
     double dermis_voxel_mm;
     double unit_mm;
     double thickness_min_mm, thickness_max_mm; /* over the map, or both the constant */

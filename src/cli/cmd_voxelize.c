@@ -23,7 +23,7 @@ static void print_summary(const skin_voxelize_summary_t *s)
     printf("voxelize: %s, %s (+ %s) in %.2f s, peak RSS %.0f MiB\n", s->vdb_path, s->nvdb_path, s->sidecar_path,
            s->seconds, peak_rss_mib());
     printf("  voxel %.4g mm%s, dermis voxel %.4g mm, unit %g mm, t %g..%g mm, D %g mm, %llu triangles, %.6g mm²\n",
-           s->voxel_mm, s->voxel_from_texels ? " (texel footprint)" : "", s->dermis_voxel_mm, s->unit_mm,
+           s->voxel_mm, s->voxel_from_texels == 2 ? " (texel footprint, capped by curvature)" : (s->voxel_from_texels ? " (texel footprint)" : ""), s->dermis_voxel_mm, s->unit_mm,
            s->thickness_min_mm, s->thickness_max_mm, s->dermis_depth_mm, (unsigned long long)s->triangles,
            s->surface_area_mm2);
     if (s->has_ink)
@@ -51,6 +51,9 @@ static int emit_json(skin_cli_t *cli, const skin_voxelize_summary_t *s)
     json_object_set_new(o, "sidecar", json_string(s->sidecar_path));
     json_object_set_new(o, "voxel_mm", json_real(s->voxel_mm));
     json_object_set_new(o, "voxel_from_texels", json_boolean(s->voxel_from_texels));
+    json_object_set_new(o, "voxel_capped_by_curvature", json_boolean(s->voxel_from_texels == 2));
+    json_object_set_new(o, "curvature_radius_mm",
+                        isfinite(s->curvature_radius_mm) ? json_real(s->curvature_radius_mm) : json_null());
     json_object_set_new(o, "dermis_voxel_mm", json_real(s->dermis_voxel_mm));
     json_object_set_new(o, "unit_mm", json_real(s->unit_mm));
     json_object_set_new(o, "voxel_size", json_real(s->voxel_mm / s->unit_mm));

@@ -579,3 +579,34 @@ int skin_mesh_report_format(const skin_mesh_report_t *r, const char *name, char 
         buf[0] = '\0';
     return kinds;
 }
+
+/* ---------------------------------------------------------------- curvature */
+
+static int mesh_double_order(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return a < b ? -1 : (a > b ? 1 : 0);
+}
+
+skin_result_t skin_mesh_curvature_radius(skin_context_t *ctx, const skin_mesh_t *mesh, double quantile,
+                                         double *radius)
+{
+    *radius = INFINITY;
+    size_t n = 3 * (size_t)mesh->triangle_count;
+    double *radii = malloc((n ? n : 1) * sizeof *radii);
+    if (!radii)
+        return skin_error(ctx, SKIN_ERR_NOMEM, "mesh curvature: out of memory for %zu edges", n);
+    for (size_t c = 0; c < n; ++c) {
+        uint32_t a = mesh->triangles[c], b = mesh->triangles[mesh_corner_next((uint32_t)c)];
+        double angle = acos(fmin(1.0, fmax(-1.0, (double)skin_vec3_dot(mesh->normals[a], mesh->normals[b]))));
+        double length = skin_vec3_length(skin_vec3_sub(mesh->positions[b], mesh->positions[a]));
+        radii[c] = angle > 1e-9 ? length / angle : INFINITY;
+    }
+    if (n > 0) {
+        qsort(radii, n, sizeof *radii, mesh_double_order);
+        double q = quantile < 0.0 ? 0.0 : (quantile > 1.0 ? 1.0 : quantile);
+        *radius = radii[(size_t)(q * (double)(n - 1))];
+    }
+    free(radii);
+    return SKIN_OK;
+}

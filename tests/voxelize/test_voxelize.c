@@ -643,6 +643,9 @@ static void test_default_voxel_from_texels(void)
     skin_voxelize_options_t o = sphere_options("small.vdb", out, sizeof out);
     o.coefficients_path = coef_small_path_;
     o.voxel_mm = 0.0;
+    /* A thick epidermis, so that the curvature cap sqrt(4 e t R) = 0.89 mm stays above the
+     * footprint (0.78 mm). */
+    o.thickness_mm = 0.4;
     skin_voxelize_summary_t s;
     skin_result_t rc = skin_voxelize_run(&ctx, &o, &s);
     SKIN_CHECK(rc == SKIN_OK);
@@ -653,6 +656,27 @@ static void test_default_voxel_from_texels(void)
     SKIN_CHECK(s.voxel_from_texels == 1);
     SKIN_CHECK_REL(s.dermis_voxel_mm, 2.0 * s.voxel_mm, 1e-12);
     SKIN_NOTE("default voxel %.4f mm for 64x32 texels over %.1f mm²", s.voxel_mm, s.surface_area_mm2);
+}
+
+/* With t = 0.1 mm the 0.78 mm footprint would put the trilinear epidermis h² / 4R = 15 % of t
+ * off on this 10 mm sphere: the default is capped at sqrt(4 e t R), R the mesh's median
+ * radius of curvature (the UV sphere's, within 1 % of 10 mm). */
+static void test_default_voxel_capped_by_curvature(void)
+{
+    char out[2048];
+    skin_context_t ctx = {0};
+    ctx.quiet = 1;
+    skin_voxelize_options_t o = sphere_options("small_capped.vdb", out, sizeof out);
+    o.coefficients_path = coef_small_path_;
+    o.voxel_mm = 0.0;
+    skin_voxelize_summary_t s;
+    SKIN_CHECK(skin_voxelize_run(&ctx, &o, &s) == SKIN_OK);
+    SKIN_CHECK(s.voxel_from_texels == 2);
+    SKIN_CHECK_REL(s.curvature_radius_mm, UNIT_MM * SPHERE_R, 0.01);
+    SKIN_CHECK_REL(s.voxel_mm, sqrt(4.0 * SKIN_VOXELIZE_THICKNESS_ERROR * THICKNESS_MM * s.curvature_radius_mm), 1e-9);
+    SKIN_CHECK(s.voxel_mm < sqrt(s.surface_area_mm2 / (64.0 * 32.0)));
+    SKIN_NOTE("default voxel %.4f mm (capped; median radius of curvature %.3f mm)", s.voxel_mm,
+              s.curvature_radius_mm);
 }
 
 static void test_thickness_map_grid(void)
@@ -927,6 +951,7 @@ int main(void)
     SKIN_RUN(test_vdb_file_and_metadata);
     SKIN_RUN(test_nvdb_validation);
     SKIN_RUN(test_default_voxel_from_texels);
+    SKIN_RUN(test_default_voxel_capped_by_curvature);
     SKIN_RUN(test_thickness_map_grid);
     SKIN_RUN(test_ink_grids);
     SKIN_RUN(test_bad_inputs);
