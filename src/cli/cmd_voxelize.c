@@ -18,12 +18,19 @@ static double peak_rss_mib(void)
     return (double)ru.ru_maxrss / 1024.0;
 }
 
+static const char *voxel_origin(const skin_voxelize_summary_t *s)
+{
+    if (s->voxel_from_texels == 2)
+        return " (texel footprint, capped by curvature)";
+    return s->voxel_from_texels ? " (texel footprint)" : "";
+}
+
 static void print_summary(const skin_voxelize_summary_t *s)
 {
     printf("voxelize: %s, %s (+ %s) in %.2f s, peak RSS %.0f MiB\n", s->vdb_path, s->nvdb_path, s->sidecar_path,
            s->seconds, peak_rss_mib());
     printf("  voxel %.4g mm%s, dermis voxel %.4g mm, unit %g mm, t %g..%g mm, D %g mm, %llu triangles, %.6g mm²\n",
-           s->voxel_mm, s->voxel_from_texels == 2 ? " (texel footprint, capped by curvature)" : (s->voxel_from_texels ? " (texel footprint)" : ""), s->dermis_voxel_mm, s->unit_mm,
+           s->voxel_mm, voxel_origin(s), s->dermis_voxel_mm, s->unit_mm,
            s->thickness_min_mm, s->thickness_max_mm, s->dermis_depth_mm, (unsigned long long)s->triangles,
            s->surface_area_mm2);
     if (s->has_ink)
@@ -214,7 +221,9 @@ const skin_command_t skin_cmd_voxelize = {
     "  --invert-method M      fast (default) or nearest, for --albedo\n"
     "  --thickness-mm T       epidermis thickness (default 0.1; or the texture's thickness channel)\n"
     "  --thickness-map FILE   per-texel thickness in mm (channel 'thickness', or a one-channel image)\n"
-    "  --voxel-mm V           shell voxel size (default: the texel footprint, sqrt(area / texels))\n"
+    "  --voxel-mm V           shell voxel size (default: the texel footprint, sqrt(area / texels),\n"
+    "                         at most sqrt(0.2 t R) with R the mesh's median radius of curvature:\n"
+    "                         coarser voxels move the trilinear epidermis by over 5 % of t)\n"
     "  --dermis-depth-mm D    depth of the hemoglobin band (default 2)\n"
     "  --dermis-voxel-mm Vd   hemoglobin voxel size (default 2 V)\n"
     "  --unit-mm U            millimetres per scene unit, as the scene's unit_mm (default 1)\n"
