@@ -5,16 +5,18 @@
 #       --light sky|sun|env [--env MAP.exr] [--mesh head.obj --camera F:T:FOV --radius-scale S] \
 #       --spp N --seed S --res W --threads T -o out.exr
 #
-# Coordinates are skinvdb's (+y up; the mesh is imported without an axis change, the
-# camera's up is +y), so the bench's scene files carry over number for number. Default
+# Coordinates: the command line takes skinvdb's (+y up), as in the bench's scene files;
+# they are turned into Blender's +z-up frame by (x, y, z) -> (x, -z, y), the same turn
+# Blender's OBJ importer gives a +y-up file. Default
 # scene: skinvdb's sphere in its own units (1 unit = 10 mm), radius 1 (10 mm) seen from 5
 # units (50 mm), vertical field of view 30 degrees. Lights: a uniform white sky (radiance
 # 1); a sun of irradiance 3 along (-0.5, -0.5, -0.7) plus a sky of 0.1; or an
 # equirectangular map in skinvdb's convention (light.h: +y up, the map's centre along -z;
 # nearest-texel lookups), which Cycles' +z-up mapping reads through a fixed rotation. The material is the Principled BSDF with random-walk subsurface scattering:
 # subsurface colour = skinvdb's slab Rd of the default skin (0.495, 0.207, 0.129), radius
-# = the dermis mean free path 1 / sigma_t (0.337, 0.210, 0.115 mm), IOR 1.4, roughness
-# 0.35. Cycles' walk is one homogeneous medium with a diffuse exit (no layers, no rough
+# = the dermis mean free path 1 / sigma_t (0.337, 0.210, 0.115 mm), IOR 1.4, microfacet
+# alpha 0.35 (Blender's roughness sqrt(0.35): it squares roughness into alpha; GGX there,
+# Beckmann in skinvdb). Cycles' walk is one homogeneous medium with a diffuse exit (no layers, no rough
 # refraction out of the skin). The film is transparent so that the EXR's alpha marks the
 # object's pixels (skinvdb compare --noise uses it as the mask). Prints one line,
 # "cycles_cpu_seconds S", the process CPU time of the render call (scene sync, BVH build
@@ -42,8 +44,15 @@ def parse():
                    help="from x,y,z : to x,y,z : vertical fov in degrees")
     p.add_argument("--radius-scale", type=float, default=0.1,
                    help="scene units per mm (subsurface radius is given in mm)")
+    p.add_argument("--show-background", action="store_true",
+                   help="an opaque film (the sky in the image; the noise bench's alpha mask is then gone)")
     p.add_argument("-o", "--output", required=True)
     return p.parse_args(argv)
+
+
+def to_blender(v):
+    """skinvdb's +y-up coordinates in Blender's +z-up frame."""
+    return Vector((v[0], -v[2], v[1]))
 
 
 def skin_material():
@@ -58,7 +67,8 @@ def skin_material():
     bsdf.inputs["Subsurface IOR"].default_value = 1.4
     bsdf.inputs["Subsurface Anisotropy"].default_value = 0.0
     bsdf.inputs["IOR"].default_value = 1.4
-    bsdf.inputs["Roughness"].default_value = 0.35
+    # Blender's roughness r gives alpha = r^2; skinvdb's roughness is alpha itself.
+    bsdf.inputs["Roughness"].default_value = math.sqrt(0.35)
     bsdf.inputs["Specular"].default_value = ((1.4 - 1.0) / (1.4 + 1.0)) ** 2 / 0.08
     bsdf.subsurface_method = "RANDOM_WALK"
     return mat, bsdf
@@ -70,9 +80,9 @@ def main():
     scene = bpy.context.scene
     if a.mesh:
         if hasattr(bpy.ops.wm, "obj_import"):
-            bpy.ops.wm.obj_import(filepath=a.mesh, forward_axis="Y", up_axis="Z")
+            bpy.ops.wm.obj_import(filepath=a.mesh, forward_axis="NEGATIVE_Z", up_axis="Y")
         else:
-            bpy.ops.import_scene.obj(filepath=a.mesh, axis_forward="Y", axis_up="Z")
+            bpy.ops.import_scene.obj(filepath=a.mesh, axis_forward="-Z", axis_up="Y")
         obj = bpy.context.selected_objects[0]
         bpy.context.view_layer.objects.active = obj
         bpy.ops.object.shade_smooth()
@@ -87,8 +97,8 @@ def main():
     obj.data.materials.append(mat)
 
     frm, to, fov = a.camera.split(":")
-    frm = Vector([float(v) for v in frm.split(",")])
-    to = Vector([float(v) for v in to.split(",")])
+    frm = to_blender([float(v) for v in frm.split(",")])
+    to = to_blender([float(v) for v in to.split(",")])
     cam_data = bpy.data.cameras.new("camera")
     cam_data.sensor_fit = "VERTICAL"
     cam_data.angle = math.radians(float(fov))
@@ -106,12 +116,15 @@ def main():
     bg.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
     bg.inputs["Strength"].default_value = 1.0 if a.light in ("sky", "env") else 0.1
     if a.light == "env":
-        # skinvdb looks up d = (x, y, z) at u = 0.5 + atan2(x, -z) / 2pi, v = acos(y) / pi;
-        # Cycles' equirectangular map reads D = (z, x, y) the same way.
+        # skinvdb looks up d = (x, y, z) at u = 0.5 + atan2(x, -z) / 2pi, v = acos(y) / pi
+        # (the map's centre along -z); Cycles reads D at u = 0.5 - atan2(D.y, D.x) / 2pi,
+        # elevation asin(D.z) (its centre along +x). So D = (-z, -x, y) of skinvdb's d, and
+        # with d = (x_b, z_b, -y_b) of Blender's direction, D = (y_b, -x_b, z_b). Checked by
+        # rendering the studio map as a background in both (--show-background).
         coord = nodes.new("ShaderNodeTexCoord")
         mapping = nodes.new("ShaderNodeMapping")
         mapping.vector_type = "VECTOR"
-        mapping.inputs["Rotation"].default_value = Matrix(((0, 0, 1), (1, 0, 0), (0, 1, 0))).to_euler("XYZ")
+        mapping.inputs["Rotation"].default_value = Matrix(((0, 1, 0), (-1, 0, 0), (0, 0, 1))).to_euler("XYZ")
         tex = nodes.new("ShaderNodeTexEnvironment")
         tex.image = bpy.data.images.load(a.env)
         tex.interpolation = "Closest"
@@ -124,7 +137,7 @@ def main():
         sun_data.angle = 0.0
         sun = bpy.data.objects.new("sun", sun_data)
         scene.collection.objects.link(sun)
-        travel = Vector((-0.5, -0.5, -0.7)).normalized()
+        travel = to_blender((-0.5, -0.5, -0.7)).normalized()
         sun.rotation_euler = travel.to_track_quat("-Z", "Y").to_euler()
 
     scene.render.engine = "CYCLES"
@@ -149,7 +162,7 @@ def main():
     scene.render.resolution_x = a.res
     scene.render.resolution_y = a.res
     scene.render.resolution_percentage = 100
-    scene.render.film_transparent = True
+    scene.render.film_transparent = not a.show_background
     scene.view_settings.view_transform = "Standard"
     scene.render.image_settings.file_format = "OPEN_EXR"
     scene.render.image_settings.color_mode = "RGBA"
