@@ -3,18 +3,19 @@
  *
  * One camera sample: a path from the camera through air, across the skin's rough
  * dielectric interface (microfacet.h, radiance mode), through the epidermis and dermis
- * media by free-flight tracking (tracking.h: spectral tracking by default, or one
- * channel per path), back out, to the lights. Next-event estimation with multiple
+ * media by free flights (chromatic flights in homogeneous layers by default, tracking.h's
+ * estimators otherwise), back out, to the lights. Next-event estimation with multiple
  * importance sampling (power heuristic) at every surface vertex that is not a delta
- * lobe, from outside and from inside the skin; Russian roulette on the throughput from
+ * lobe, from outside and from inside the skin, and (settings.nee) from the volume vertices
+ * inside skin through its rough surface; Russian roulette on the throughput from
  * rr_depth bounces; no depth cap unless max_depth > 0.
  *
  * Regions: a path is in air or inside one skin object, in its epidermis (between the
  * outer mesh and the inner offset mesh) or its dermis (inside the inner mesh). Layers
  * are crossed at the inner mesh without an interface event (index-matched); the side is
  * taken from the crossing direction against the inner mesh's outward normal. Inside a
- * layer the medium is homogeneous here (mode "homogeneous"); voxel and uv media replace
- * the per-layer media in later modes.
+ * layer the medium is the object's layer[l] (homogeneous and uv modes) or, in voxel mode,
+ * its one volume over both layers (the sdf decides; no inner mesh).
  *
  * The kernel data is built by the host (render.h) and read-only while rendering; the
  * ray casts go through Embree (rtcIntersect1 / rtcOccluded1). Units: scene units for
