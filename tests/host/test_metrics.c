@@ -102,11 +102,57 @@ static void test_errors(void)
     skin_image_destroy(&b);
 }
 
+/* compare --noise: relvar from two seeds, over the depth mask, the alpha mask, or all pixels. */
+static void test_noise(void)
+{
+    skin_context_t ctx = {0};
+    skin_image_t a, b;
+    const char *names[5] = {"R", "G", "B", "depth.Z", "A"};
+    SKIN_CHECK(skin_image_create(&ctx, &a, 4, 1, 5, names) == SKIN_OK);
+    SKIN_CHECK(skin_image_create(&ctx, &b, 4, 1, 5, names) == SKIN_OK);
+    /* Pixels 0, 1 are the object (depth > 0), 2, 3 the sky; alpha marks pixels 0 and 2. */
+    const float va[4] = {1.2f, 0.5f, 7.0f, 3.0f}, vb[4] = {0.8f, 0.5f, 1.0f, 1.0f};
+    for (int p = 0; p < 4; ++p) {
+        for (int c = 0; c < 3; ++c) {
+            a.pixels[5 * p + c] = va[p] * (float)(c + 1);
+            b.pixels[5 * p + c] = vb[p] * (float)(c + 1);
+        }
+        a.pixels[5 * p + 3] = p < 2 ? 1.0f : 0.0f;
+        a.pixels[5 * p + 4] = (p % 2 == 0) ? 1.0f : 0.0f;
+    }
+    skin_metrics_noise_t m;
+    SKIN_CHECK(skin_metrics_noise(&ctx, &a, "a", &b, "b", NULL, &m) == SKIN_OK);
+    /* Pixel 0, channel c: values 1.2k, 0.8k (k = c + 1): (0.4k)^2 / 2 / (k^2 + 1e-4); pixel 1: 0. */
+    double expect[3];
+    for (int c = 0; c < 3; ++c) {
+        double k = c + 1.0;
+        expect[c] = 0.5 * (0.5 * 0.16 * k * k / (k * k + 1e-4));
+        SKIN_CHECK_REL(m.relvar_rgb[c], expect[c], 1e-5);
+    }
+    SKIN_CHECK_REL(m.relvar, (expect[0] + expect[1] + expect[2]) / 3.0, 1e-5);
+    SKIN_CHECK(m.pixels == 2 && strcmp(m.mask, "depth.Z") == 0);
+    SKIN_CHECK_REL(m.mean_rgb[0], 0.5 * (1.0 + 0.5), 1e-6);
+    /* Without a depth channel the alpha decides (pixels 0 and 2). */
+    strcpy(a.channel_names[3], "Z.other");
+    SKIN_CHECK(skin_metrics_noise(&ctx, &a, "a", &b, "b", NULL, &m) == SKIN_OK);
+    SKIN_CHECK(m.pixels == 2 && strcmp(m.mask, "A") == 0);
+    double sky = 0.5 * 36.0 / (16.0 + 1e-4); /* pixel 2, R: 7 and 1 */
+    SKIN_CHECK_REL(m.relvar_rgb[0], 0.5 * (2.0 * expect[0] + sky), 1e-5);
+    /* An empty mask is an error naming the image. */
+    for (int p = 0; p < 4; ++p)
+        a.pixels[5 * p + 4] = 0.0f;
+    SKIN_CHECK(skin_metrics_noise(&ctx, &a, "a.exr", &b, "b.exr", NULL, &m) == SKIN_ERR_BAD_INPUT);
+    SKIN_CHECK(strstr(ctx.message, "a.exr") == ctx.message);
+    skin_image_destroy(&a);
+    skin_image_destroy(&b);
+}
+
 int main(void)
 {
     SKIN_RUN(test_identical);
     SKIN_RUN(test_known_offset);
     SKIN_RUN(test_structure_loss);
     SKIN_RUN(test_errors);
+    SKIN_RUN(test_noise);
     return skin_test_finish();
 }
