@@ -20,24 +20,12 @@ static int split_names(char *buf, const char **names, int max)
 
 static json_t *json_number_or_null(double v) { return isfinite(v) ? json_real(v) : json_null(); }
 
-/* compare --noise: relvar of one render from two seeds (metrics.h). */
-static int run_noise(skin_cli_t *cli, const char *const *files, const char *aov)
+/* compare --noise: relvar of one render from the images a and b of two seeds (metrics.h). */
+static int report_noise(skin_cli_t *cli, const char *const *files, const skin_image_t *a, const skin_image_t *b,
+                        const char *const *names)
 {
-    char aov_names[3][80];
-    const char *names[3];
-    for (int c = 0; c < 3; ++c) {
-        snprintf(aov_names[c], sizeof aov_names[c], "%s.%c", aov ? aov : "", "RGB"[c]);
-        names[c] = aov_names[c];
-    }
-    skin_image_t a = {0}, b = {0};
     skin_metrics_noise_t m;
-    skin_result_t r = skin_image_read(&cli->ctx, files[0], 0, &a);
-    if (r == SKIN_OK)
-        r = skin_image_read(&cli->ctx, files[1], 0, &b);
-    if (r == SKIN_OK)
-        r = skin_metrics_noise(&cli->ctx, &a, files[0], &b, files[1], aov ? names : NULL, &m);
-    skin_image_destroy(&a);
-    skin_image_destroy(&b);
+    skin_result_t r = skin_metrics_noise(&cli->ctx, a, files[0], b, files[1], names, &m);
     if (r != SKIN_OK)
         return skin_cli_fail(cli, r);
     if (cli->json) {
@@ -87,8 +75,6 @@ static int run_compare(skin_cli_t *cli, int argc, char **argv)
         r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--noise: takes no --channels or --heatmap");
     if (r != SKIN_OK)
         return skin_cli_fail(cli, r);
-    if (noise)
-        return run_noise(cli, files, aov);
 
     char buf[1024], aov_names[3][80];
     const char *names[SKIN_IMAGE_MAX_CHANNELS];
@@ -112,6 +98,12 @@ static int run_compare(skin_cli_t *cli, int argc, char **argv)
     r = skin_image_read(&cli->ctx, files[0], 0, &a);
     if (r == SKIN_OK)
         r = skin_image_read(&cli->ctx, files[1], 0, &b);
+    if (r == SKIN_OK && noise) {
+        int code = report_noise(cli, files, &a, &b, use);
+        skin_image_destroy(&a);
+        skin_image_destroy(&b);
+        return code;
+    }
     if (r == SKIN_OK)
         r = skin_metrics_compare(&cli->ctx, &a, files[0], &b, files[1], use, count, &m);
     if (r == SKIN_OK && heatmap) {

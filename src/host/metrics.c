@@ -38,6 +38,13 @@ static skin_result_t resolve_channels(skin_context_t *ctx, const skin_image_t *a
     return SKIN_OK;
 }
 
+static skin_result_t size_mismatch(skin_context_t *ctx, const skin_image_t *a, const char *a_name,
+                                   const skin_image_t *b, const char *b_name)
+{
+    return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %dx%d does not match %s (%dx%d)", a_name, a->width, a->height,
+                      b_name, b->width, b->height);
+}
+
 static double srgb_encode(double v)
 {
     v = v < 0.0 ? 0.0 : v > 1.0 ? 1.0 : v;
@@ -90,8 +97,7 @@ skin_result_t skin_metrics_compare(skin_context_t *ctx, const skin_image_t *a, c
 {
     memset(out, 0, sizeof *out);
     if (a->width != b->width || a->height != b->height)
-        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %dx%d does not match %s (%dx%d)", a_name, a->width, a->height,
-                          b_name, b->width, b->height);
+        return size_mismatch(ctx, a, a_name, b, b_name);
     if (count < 0 || count > SKIN_IMAGE_MAX_CHANNELS)
         return skin_error(ctx, SKIN_ERR_USAGE, "compare: bad channel count %d", count);
     int ia[SKIN_IMAGE_MAX_CHANNELS], ib[SKIN_IMAGE_MAX_CHANNELS];
@@ -147,8 +153,7 @@ skin_result_t skin_metrics_noise(skin_context_t *ctx, const skin_image_t *a, con
 {
     memset(out, 0, sizeof *out);
     if (a->width != b->width || a->height != b->height)
-        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %dx%d does not match %s (%dx%d)", a_name, a->width, a->height,
-                          b_name, b->width, b->height);
+        return size_mismatch(ctx, a, a_name, b, b_name);
     int ia[3], ib[3];
     skin_result_t r = resolve_channels(ctx, a, a_name, b, b_name, names, 3, ia, ib);
     if (r != SKIN_OK)

@@ -75,8 +75,8 @@ typedef struct path_state {
     float vnee_phase_pdf;    /* phase pdf of the direction sampled there, per sr */
     float vnee_probability;  /* the probability with which C was tried there, (0, 1] */
     skin_vec3_t vnee_origin; /* its position, scene units */
-    skin_vec3_t vnee_dir;    /* the direction sampled there, unit */
-    skin_vec3_t vnee_normal; /* skin_normal there: the frame its exit sampling used */
+    skin_vec3_t vnee_dir;    /* the direction sampled there, unit (its exit frame is skin_normal,
+                                which only changes at the outer-surface vertices that end the record) */
     int vnee_object;         /* the skin object it is in */
 } path_state_t;
 
@@ -207,6 +207,13 @@ SKIN_DEVICE float power_heuristic(float a, float b)
     return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
 }
 
+/* The power heuristic's weight of strategy a among a, b, c (volume NEE's A, B, C). */
+SKIN_DEVICE float power_heuristic3(float a, float b, float c)
+{
+    float a2 = a * a, sum = a2 + b * b + c * c;
+    return sum > 0.0f ? a2 / sum : 0.0f;
+}
+
 /* `reflects_off_skin`: this light reaches the path by reflecting off skin it has not entered
  * (next-event estimation at the first skin vertex), so it is specular like path->specular_path. */
 static void add_light(const path_state_t *path, int reflects_off_skin, skin_rgb_t contribution,
@@ -268,21 +275,33 @@ static float vnee_exit_pdf(const skin_interface_t *bsdf, skin_vec3_t normal, ski
     return skin_interface_pdf(bsdf, wo, wi);
 }
 
-/* The direction of light `ls` (sampled at some point) as seen from p: a point light's
- * position is where it is, every other light is a direction. */
-static skin_vec3_t light_direction_from(const skin_kernel_data_t *kd, const skin_light_sample_t *ls, skin_vec3_t p)
+/* Light sample `ls`, drawn at another point, as seen from p: the direction to it, its Li
+ * there and the shadow ray's length. A point light's position stays where it is; every
+ * other light is a direction, unchanged. 0 when p lies on a point light. */
+static int light_seen_from(const skin_kernel_data_t *kd, const skin_light_sample_t *ls, skin_vec3_t p,
+                           skin_vec3_t *to_light, skin_rgb_t *Li, float *distance)
 {
     const skin_light_t *light = &kd->lights->lights[ls->light_index];
+    *to_light = ls->wi;
+    *Li = ls->Li;
+    *distance = ls->distance;
     if (light->kind != SKIN_LIGHT_KIND_POINT)
-        return ls->wi;
-    return skin_vec3_normalize(skin_vec3_sub(light->position, p));
+        return 1;
+    skin_vec3_t to = skin_vec3_sub(light->position, p);
+    float dist2 = skin_vec3_dot(to, to);
+    if (!(dist2 > 0.0f))
+        return 0;
+    *distance = sqrtf(dist2);
+    *to_light = skin_vec3_scale(to, 1.0f / *distance);
+    *Li = skin_rgb_scale(light->color, 1.0f / dist2);
+    return 1;
 }
 
 /* C's density relative to A's in the direction at the volume vertex (p_exit / p_phase) for
  * the path's recorded vertex, light sample `ls` and light direction `to_light` there. */
 static float vnee_ratio(const path_state_t *path, const skin_interface_t *bsdf, skin_vec3_t to_light)
 {
-    return path->vnee_probability * vnee_exit_pdf(bsdf, path->vnee_normal, to_light, path->vnee_dir) /
+    return path->vnee_probability * vnee_exit_pdf(bsdf, path->skin_normal, to_light, path->vnee_dir) /
            path->vnee_phase_pdf;
 }
 
@@ -310,10 +329,13 @@ static void interface_nee(const skin_kernel_data_t *kd, const path_state_t *path
     if (!unoccluded(kd, spawn(kd, hit->p, hit->ng, ls.wi), ls.wi, ls.distance, stats))
         return;
     float weight = ls.is_delta ? 1.0f : power_heuristic(ls.pdf, bsdf_pdf);
-    if (vnee) {
-        float r = vnee_ratio(path, bsdf, light_direction_from(kd, &ls, path->vnee_origin));
-        float l = ls.is_delta ? 1.0f : ls.pdf, b = ls.is_delta ? 0.0f : bsdf_pdf, c = l * r;
-        weight = l * l / (l * l + b * b + c * c);
+    skin_vec3_t to_light_at_x;
+    skin_rgb_t Li_at_x;
+    float distance_at_x;
+    if (vnee && light_seen_from(kd, &ls, path->vnee_origin, &to_light_at_x, &Li_at_x, &distance_at_x)) {
+        float r = vnee_ratio(path, bsdf, to_light_at_x);
+        float l = ls.is_delta ? 1.0f : ls.pdf, b = ls.is_delta ? 0.0f : bsdf_pdf;
+        weight = power_heuristic3(l, b, l * r);
     }
     float scale = f * wi.z * weight / ls.pdf;
     /* Light reflected off skin the path has not entered yet is the specular AOV's, whether
@@ -650,21 +672,10 @@ static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, s
     skin_frame_t frame_y;
     skin_vec3_t wo_y;
     interface_frame(&y, d, &frame_y, &wo_y);
-    /* The light from y: a point light moves with the point, the others do not. */
-    skin_vec3_t to_light = ls.wi;
-    skin_rgb_t Li = ls.Li;
-    float distance = ls.distance;
-    const skin_light_t *light = &kd->lights->lights[ls.light_index];
-    if (light->kind == SKIN_LIGHT_KIND_POINT) {
-        skin_vec3_t to = skin_vec3_sub(light->position, y.p);
-        float dist2 = skin_vec3_dot(to, to);
-        if (!(dist2 > 0.0f))
-            return;
-        distance = sqrtf(dist2);
-        to_light = skin_vec3_scale(to, 1.0f / distance);
-        Li = skin_rgb_scale(light->color, 1.0f / dist2);
-    }
-    if (skin_vec3_dot(to_light, y.ng) <= 0.0f)
+    skin_vec3_t to_light;
+    skin_rgb_t Li;
+    float distance;
+    if (!light_seen_from(kd, &ls, y.p, &to_light, &Li, &distance) || skin_vec3_dot(to_light, y.ng) <= 0.0f)
         return;
     skin_vec3_t wi_y = skin_frame_to_local(&frame_y, to_light);
     if (wi_y.z <= 0.0f)
@@ -676,7 +687,7 @@ static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, s
     float phase_pdf = skin_phase_pdf(phase, d_in, d);
     float l = ls.is_delta ? 1.0f : ls.pdf, b = ls.is_delta ? 0.0f : bsdf_pdf;
     float c = l * probability * s.pdf / phase_pdf; /* C relative to A's p_phase */
-    float weight = phase_pdf > 0.0f ? c * c / (l * l + b * b + c * c) : 1.0f;
+    float weight = phase_pdf > 0.0f ? power_heuristic3(c, l, b) : 1.0f;
     float scale = phase_value * f * wi_y.z * weight / (ls.pdf * probability * s.pdf);
     skin_rgb_t contribution = skin_rgb_mul(skin_rgb_mul(path->throughput, transmittance), skin_rgb_scale(Li, scale));
     add_light(path, 0, contribution, out);
@@ -794,7 +805,6 @@ static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rn
         path->vnee_probability = q;
         path->vnee_origin = ev.p;
         path->vnee_dir = ps.d_out;
-        path->vnee_normal = path->skin_normal;
         path->vnee_object = path->object;
         return survive(kd, path, rng);
     }
@@ -846,8 +856,7 @@ void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, sk
             float weight = path.mis_pdf > 0.0f ? power_heuristic(path.mis_pdf, light_pdf) : 1.0f;
             if (path.vnee_phase_pdf > 0.0f && path.mis_pdf > 0.0f) { /* B after a volume NEE vertex */
                 float c = light_pdf * vnee_ratio(&path, &kd->objects[path.vnee_object].interface, path.dir);
-                float b = path.mis_pdf;
-                weight = b * b / (b * b + light_pdf * light_pdf + c * c);
+                weight = power_heuristic3(path.mis_pdf, light_pdf, c);
             }
             add_light(&path, 0, skin_rgb_mul(path.throughput, skin_rgb_scale(L, weight)), out);
             return;
