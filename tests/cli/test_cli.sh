@@ -90,15 +90,18 @@ scene huge "{\"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"resolution\"
 scene syntax "{\"camera\": {\"from\": [0, 0, 5],, }"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n' > "$TMP/open.obj"
 scene open_mesh "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"mesh\": \"open.obj\"}]}"
+scene bad_nee "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [], \"integrator\": {\"nee\": \"everywhere\"}}"
 expect_ok render "$TMP/good.json" -o "$TMP/good.exr" --threads 1
 [ -s "$TMP/good.exr" ] && [ -s "$TMP/good.png" ] && ok || bad "render did not write good.exr and good.png"
-for s in unknown_key wrong_type missing_mesh huge syntax open_mesh; do
+for s in unknown_key wrong_type missing_mesh huge syntax open_mesh bad_nee; do
   expect_error 2 --creates "$TMP/$s.exr" -- render "$TMP/$s.json" -o "$TMP/$s.exr"
 done
 expect_error 2 --creates "$TMP/none.exr" -- render "$TMP/does_not_exist.json" -o "$TMP/none.exr"
 expect_error 2 --creates "$TMP/g2.exr" -- render "$TMP/good.json" -o "$TMP/g2.exr" --crop 0,0,9,9
 expect_error 2 --creates "$TMP/g3.exr" -- render "$TMP/good.json" -o "$TMP/g3.exr" --spp -1
 expect_error 2 -- render "$TMP/good.json"
+expect_error 2 --creates "$TMP/g4.exr" -- render "$TMP/good.json" -o "$TMP/g4.exr" --nee everywhere
+expect_error 2 --creates "$TMP/g5.exr" -- render "$TMP/good.json" -o "$TMP/g5.exr" --estimator chromatik
 
 # ------------------------------------------------------------ render: Ctrl-C saves a valid partial image
 "$BIN" render "$TMP/good.json" -o "$TMP/partial.exr" --no-png --spp 1000000 --threads 1 >/dev/null 2>"$TMP/int.err" &
@@ -128,6 +131,12 @@ scene big "{\"camera\": {\"from\": [0, 0, 5], \"to\": [0, 0, 0], \"resolution\":
 expect_error 2 --creates "$TMP/h2.png" -- compare "$TMP/c1.exr" "$TMP/c3.exr" --heatmap "$TMP/h2.png"
 expect_error 2 -- compare "$TMP/c1.exr" "$TMP/missing.exr"
 expect_error 2 -- compare "$TMP/c1.exr"
+# --noise: two seeds' renders of one frame; sizes must match, and it takes no heat map
+expect_ok compare "$TMP/c1.exr" "$TMP/c2.exr" --noise --json
+grep -q '"mask": "depth.Z"' "$TMP/stdout" && ok || bad "compare --noise did not use the depth mask"
+expect_error 2 -- compare "$TMP/c1.exr" "$TMP/c3.exr" --noise
+expect_error 2 --creates "$TMP/h3.png" -- compare "$TMP/c1.exr" "$TMP/c2.exr" --noise --heatmap "$TMP/h3.png"
+expect_error 2 -- compare "$TMP/c1.exr" "$TMP/c2.exr" --noise --aov nosuch
 
 # ------------------------------------------------------------ envmap, normal map
 expect_error 2 --creates "$TMP/sky.exr" -- envmap -o "$TMP/sky.exr" --width 7
