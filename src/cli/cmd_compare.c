@@ -141,7 +141,7 @@ static int run_compare(skin_cli_t *cli, int argc, char **argv)
 
 const skin_command_t skin_cmd_compare = {
     "compare",
-    "error metrics between two images: RMSE, relative MSE, PSNR, SSIM (+ heat map)",
+    "error metrics between two images: RMSE, relative MSE, PSNR, SSIM (+ heat map); --noise: relvar of two seeds",
     "usage: skinvdb compare A.exr B.exr [--aov NAME | --channels C1,C2,...] [--heatmap d.png]\n"
     "                       [--heatmap-scale S] [--json]\n"
     "       skinvdb compare A.exr B.exr --noise [--aov NAME] [--json]\n"
