@@ -491,10 +491,14 @@ static void stats_add(skin_render_stats_t *dst, const skin_render_stats_t *src)
     dst->leaks += src->leaks;
 }
 
-/* One pass (sample index `pass`) over one tile. */
+/* One pass (sample index `pass`) over one tile. The counters are kept on this stack and
+ * added to the thread's once per tile: the threads' records share cache lines, and counting
+ * into them per ray cost 7 % of a render in false sharing. */
 static void render_tile(const skin_render_t *r, skin_film_t *film, const skin_film_tile_t *tile, int pass,
-                        skin_render_stats_t *stats)
+                        skin_render_stats_t *thread_stats)
 {
+    skin_render_stats_t tile_stats, *stats = &tile_stats;
+    memset(stats, 0, sizeof *stats);
     int width = r->kd.camera.width_px;
     for (int y = tile->y0; y < tile->y1; ++y)
         for (int x = tile->x0; x < tile->x1; ++x) {
@@ -504,6 +508,7 @@ static void render_tile(const skin_render_t *r, skin_film_t *film, const skin_fi
             skin_integrator_sample(&r->kd, (float)x + jx, (float)y + jy, &rng, stats, &s);
             skin_film_add_sample(film, x, y, &s);
         }
+    stats_add(thread_stats, stats);
 }
 
 skin_result_t skin_render_run(skin_context_t *ctx, skin_render_t *r, skin_film_t *film,
