@@ -50,13 +50,19 @@ skin_unit_test(test_light kernel/test_light.c skin_render)
 skin_unit_test(test_mesh host/test_mesh.c skin_mesh)
 # --- mesh (end)
 
+# film_stats: pooled means of render files within their noise, for the command-line tests
+# (tests/cli/film_stats.c); the scripts find it through $SKIN_FILM_STATS.
+add_executable(film_stats cli/film_stats.c)
+target_link_libraries(film_stats PRIVATE skin_film)
+set(SKIN_FILM_STATS_ENV "SKIN_FILM_STATS=$<TARGET_FILE:film_stats>")
+
 # Command-line behaviour: exit codes, one-line errors, no partial outputs.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:skinvdb>)
-set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+set_tests_properties(cli_errors PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;${SKIN_FILM_STATS_ENV}")
 
 # Distributed rendering on localhost with GNU parallel (by seed and by crop, then merge).
 add_test(NAME cli_parallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_parallel.sh $<TARGET_FILE:skinvdb>)
-set_tests_properties(cli_parallel PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+set_tests_properties(cli_parallel PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;${SKIN_FILM_STATS_ENV}")
 
 # --- tests: voxel medium (begin)
 # make_nvdb writes the analytic NanoVDB fixtures (NanoVDB's header-only GridBuilder);
@@ -138,13 +144,19 @@ skin_unit_test(test_uv_ink render/test_uv_ink.c skin_render skin_voxelize)
 # --- compare-modes (begin)
 # skinvdb compare-modes: identical modes, voxel vs homogeneous report files, bad input.
 add_test(NAME cli_compare_modes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_compare_modes.sh $<TARGET_FILE:skinvdb>)
-set_tests_properties(cli_compare_modes PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+set_tests_properties(cli_compare_modes PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;${SKIN_FILM_STATS_ENV}")
+if(SKIN_SANITIZE) # an eighth of the samples of the voxel-against-homogeneous run (agreement still asserted)
+  set_property(TEST cli_compare_modes APPEND PROPERTY ENVIRONMENT "SKIN_TEST_SPP_DIVISOR=8")
+endif()
 # --- compare-modes (end)
 
 # --- pipeline (begin)
 # The main job end to end at toy sizes (under the sanitizers in the ASan build).
 add_test(NAME cli_pipeline COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_pipeline.sh $<TARGET_FILE:skinvdb>)
-set_tests_properties(cli_pipeline PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;SKIN_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+set_tests_properties(cli_pipeline PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;SKIN_SOURCE_DIR=${CMAKE_SOURCE_DIR};${SKIN_FILM_STATS_ENV}")
+if(SKIN_SANITIZE) # an eighth of the samples of its statistical renders (agreement still asserted)
+  set_property(TEST cli_pipeline APPEND PROPERTY ENVIRONMENT "SKIN_TEST_SPP_DIVISOR=8")
+endif()
 # valgrind memcheck where it can run: the voxel tests (NanoVDB grids read from C through
 # PNanoVDB, the accessors, the block DDA) link no OpenImageIO, whose libhwy stops valgrind.
 if(NOT SKIN_SANITIZE)
@@ -171,3 +183,11 @@ skin_unit_test(test_estimators render/test_estimators.c skin_test_fixtures)
 if(SKIN_SANITIZE) # an eighth of the samples under the sanitizers (agreement still asserted, power not)
   set_property(TEST test_estimators APPEND PROPERTY ENVIRONMENT "SKIN_ESTIMATOR_TEST_SPP_DIVISOR=8")
 endif()
+
+# --- skip policy (begin; keep last: it covers every test above)
+# A test that cannot run (part of) itself here — a tool or data file missing — exits 77 and
+# is reported "Skipped" (tests/harness.h SKIN_SKIP, tests/cli/lib.sh skin_skip); under CI=true
+# the same test fails instead. Never "0 passed, 0 failed" with exit 0.
+get_property(skin_all_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${skin_all_tests} PROPERTIES SKIP_RETURN_CODE 77)
+# --- skip policy (end)

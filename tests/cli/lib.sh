@@ -22,9 +22,19 @@
 #     --absent FILE  FILE does not exist, nor a temporary (*skinvdb-tmp*) in its folder
 #     --notes        see above
 #   stdout and stderr stay in $TMP/stdout and $TMP/stderr for further checks.
+# skin_spp N: N divided by $SKIN_TEST_SPP_DIVISOR (the sanitizer build's 8; at least 1): the
+#   samples of a statistical check. skin_full_samples: true when nothing divides them (only
+#   then do scripts assert the power of a check, not just its agreement).
 # skin_cube_obj [open]: prints the unit cube [0, 1]^3 as an OBJ, six quads each mapping the
 #   unit square (vt); with "open", without its x = 1 face (4 boundary edges).
-# skin_summary: prints "P passed, F failed"; true when nothing failed and something passed.
+# skin_require TOOL...: true when every TOOL is on PATH; otherwise skin_skip for each missing
+#   one (a script guards what needs them: `skin_require oiiotool && { ...; }`).
+# skin_skip WHAT: part of the script cannot run here (a missing tool or file). Under CI
+#   (CI=true: CI must have everything tools/setup.sh installs) a failed check; elsewhere
+#   "SKIP: WHAT" on stderr and the script ends as skipped (skin_summary).
+# skin_summary: prints "P passed, F failed" (", S skipped" when something was); returns 1
+#   when a check failed, else 77 when something was skipped (ctest's SKIP_RETURN_CODE: the
+#   test is reported "Skipped", never a silent pass), else 1 when nothing passed, else 0.
 
 skin_test_init() {
   TMP="${SKIN_TEST_TMP:-/tmp}/$1.$$"
@@ -35,6 +45,7 @@ skin_test_init() {
   trap 'rm -rf "$TMP"' EXIT
   passed=0
   failed=0
+  skipped=0
 }
 
 ok() { passed=$((passed + 1)); }
@@ -84,6 +95,15 @@ skin_refuse() {
   return 1
 }
 
+skin_spp() {
+  local d="${SKIN_TEST_SPP_DIVISOR:-1}" n
+  [ "$d" -ge 1 ] 2>/dev/null || d=1
+  n=$(($1 / d))
+  [ "$n" -ge 1 ] || n=1
+  echo "$n"
+}
+skin_full_samples() { [ "${SKIN_TEST_SPP_DIVISOR:-1}" = 1 ]; }
+
 skin_cube_obj() {
   printf 'v %s\n' "0 0 0" "1 0 0" "1 1 0" "0 1 0" "0 0 1" "1 0 1" "1 1 1" "0 1 1"
   printf 'vt %s\n' "0 0" "1 0" "1 1" "0 1"
@@ -91,7 +111,27 @@ skin_cube_obj() {
   [ "${1:-}" = open ] || echo "f 2/1 3/2 7/3 6/4"
 }
 
+skin_in_ci() { case "${CI:-}" in "" | false | 0) return 1 ;; *) return 0 ;; esac; }
+
+skin_skip() {
+  if skin_in_ci; then bad "$* (CI=$CI: nothing may be skipped)"
+  else skipped=$((skipped + 1)); echo "SKIP: $*" >&2; fi
+}
+
+skin_require() {
+  local tool missing=0
+  for tool in "$@"; do
+    command -v "$tool" >/dev/null 2>&1 && continue
+    skin_skip "$tool not found (tools/setup.sh installs it)"
+    missing=1
+  done
+  [ "$missing" -eq 0 ]
+}
+
 skin_summary() {
-  echo "$passed passed, $failed failed"
-  [ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
+  if [ "$skipped" -gt 0 ]; then echo "$passed passed, $failed failed, $skipped skipped"
+  else echo "$passed passed, $failed failed"; fi
+  [ "$failed" -eq 0 ] || return 1
+  [ "$skipped" -eq 0 ] || return 77
+  [ "$passed" -gt 0 ]
 }

@@ -9,11 +9,7 @@ BIN="$1"
 . "$(dirname "$0")/lib.sh"
 skin_test_init edit_cli out
 
-if ! command -v oiiotool >/dev/null; then
-  echo "note: oiiotool not found (openimageio-tools): edit CLI checks skipped" >&2
-  echo "0 passed, 0 failed"
-  exit 0
-fi
+if ! skin_require oiiotool python3; then skin_summary; exit $?; fi
 
 # expect_error CODE FRAGMENT ARGS...: exit CODE, one stderr line with FRAGMENT, no stdout, $TMP/out empty.
 expect_error() {

@@ -71,7 +71,7 @@ same "$OUT" "$P/seed12.exr" 2e-3
 
 # --json: one object on stdout.
 merge_ok "$P/left5.exr" "$P/right5.exr" -o "$OUT" --json
-if command -v python3 >/dev/null; then
+if skin_require python3; then
   python3 - "$TMP/stdout" <<'PY' && ok || bad "merge --json keys or values wrong: $(cat "$TMP/stdout")"
 import json, sys
 d = json.load(open(sys.argv[1]))

@@ -8,8 +8,8 @@
  * nlon (nlat - 1) + 2 vertices, be closed with Euler characteristic 2, face outwards,
  * and its offset vertices must sit at radius r - t. Files are written to a private
  * folder under $SKIN_TEST_TMP (else /tmp) and removed at the end. The bundled head,
- * $SKIN_SHARED_DIR/data/lps_head/head.obj, is measured when present (skipped with a
- * note otherwise).
+ * scenes/head/head.obj (harness.h skin_test_head_file), is measured (without it the test
+ * reports "Skipped"; under CI it fails).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -811,11 +811,9 @@ static void test_uv_and_closest_point(void)
 
 static void test_bundled_head(void)
 {
-    const char *shared = getenv("SKIN_SHARED_DIR");
     char path[1200];
-    snprintf(path, sizeof path, "%s/data/lps_head/head.obj", shared ? shared : "");
-    if (!shared || access(path, R_OK) != 0) {
-        SKIN_NOTE("bundled head not found (%s): skipped", shared ? path : "SKIN_SHARED_DIR unset");
+    if (!skin_test_head_file(path, sizeof path, "head.obj")[0]) {
+        SKIN_SKIP("the bundled head (scenes/head/head.obj) not found under $SKIN_SOURCE_DIR or $SKIN_SHARED_DIR");
         return;
     }
     skin_context_t ctx = test_context();

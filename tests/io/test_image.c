@@ -5,8 +5,8 @@
  * names the format reserves) — each failing cleanly, naming the path, leaving no file.
  *
  * Files go to a private folder under $SKIN_TEST_TMP (else /tmp), removed at the end.
- * The albedo JPEG is $SKIN_SHARED_DIR/data/lps_head/albedo.jpg; without it that check is
- * skipped with a note.
+ * The albedo JPEG is the bundled scenes/head/albedo.jpg (harness.h skin_test_head_file);
+ * without it that check is skipped (the test reports "Skipped"; under CI it fails).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
@@ -493,11 +493,9 @@ static void test_png_roundtrip(void)
 
 static void test_albedo_jpeg(void)
 {
-    const char *shared = getenv("SKIN_SHARED_DIR");
     char path[1200];
-    snprintf(path, sizeof path, "%s/data/lps_head/albedo.jpg", shared ? shared : "");
-    if (!shared || !file_exists(path)) {
-        SKIN_NOTE("skipped: %s not found (SKIN_SHARED_DIR unset or data absent)", path);
+    if (!skin_test_head_file(path, sizeof path, "albedo.jpg")[0]) {
+        SKIN_SKIP("the bundled albedo (scenes/head/albedo.jpg) not found under $SKIN_SOURCE_DIR or $SKIN_SHARED_DIR");
         return;
     }
     skin_context_t ctx = {0};

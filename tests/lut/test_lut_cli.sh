@@ -29,7 +29,7 @@ fi
 "$BIN" lut info "$TMP/small.lut" >"$TMP/info.txt" 2>"$TMP/stderr" && ok || bad "lut info: $(cat "$TMP/stderr")"
 grep -q 'hemoglobin *4 nodes over \[0, 0.5\], sqrt spacing' "$TMP/info.txt" && ok || bad "lut info text: $(cat "$TMP/info.txt")"
 grep -q 'stderr max' "$TMP/info.txt" && ok || bad "lut info has no stderr column"
-if command -v python3 >/dev/null; then
+if skin_require python3; then
   python3 - "$TMP/build.json" "$TMP/info.json" "$TMP/info2.json" <<'PY' && ok || bad "lut --json summaries wrong"
 import json, sys
 build, info, info2 = (json.load(open(p)) for p in sys.argv[1:4])

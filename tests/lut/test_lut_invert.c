@@ -170,11 +170,8 @@ static void test_synthetic_nearest(void)
 }
 
 /* Box-downsample the head albedo to size × size linear RGB. */
-static float *head_albedo(int size)
+static float *head_albedo(const char *path, int size)
 {
-    const char *shared = getenv("SKIN_SHARED_DIR");
-    char path[4096];
-    snprintf(path, sizeof path, "%s/data/lps_head/albedo.jpg", shared ? shared : "../shared");
     skin_context_t ctx = {0};
     skin_image_t img = {0};
     if (skin_image_read(&ctx, path, 0, &img) != SKIN_OK) {
@@ -207,7 +204,12 @@ static float *head_albedo(int size)
 static void test_head_round_trip(void)
 {
     const int size = 128;
-    float *albedo = head_albedo(size);
+    char path[4096];
+    if (!skin_test_head_file(path, sizeof path, "albedo.jpg")[0]) {
+        SKIN_SKIP("the bundled albedo (scenes/head/albedo.jpg) not found under $SKIN_SOURCE_DIR or $SKIN_SHARED_DIR");
+        return;
+    }
+    float *albedo = head_albedo(path, size);
     if (!SKIN_CHECK(albedo != NULL))
         return;
     skin_lut_t lut;

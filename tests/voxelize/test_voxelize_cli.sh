@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # skinvdb voxelize / info from the command line: the three outputs, their interop with
 # OpenVDB's vdb_print and NanoVDB's nanovdb_print / nanovdb_validate (libopenvdb-tools,
-# libnanovdb-tools; checks skipped with a note when absent), --json summaries, and the
+# libnanovdb-tools; without them those checks are skipped — the test reports "Skipped" —
+# and under CI=true they fail), --json summaries, and the
 # error convention (exit 2, one line, no output files) for bad meshes and textures.
 # Usage: test_voxelize_cli.sh path/to/skinvdb   (SKIN_SOURCE_DIR: the checkout, for the head)
 set -u
@@ -26,13 +27,11 @@ grep -v '^vt\|^f' "$TMP/cube.obj" >"$TMP/nouv.obj"
 echo "f 1 4 3 2" >>"$TMP/nouv.obj"
 
 have_oiiotool=1
-command -v oiiotool >/dev/null || have_oiiotool=0
+skin_require oiiotool || have_oiiotool=0
 if [ $have_oiiotool -eq 1 ]; then
   oiiotool --pattern constant:color=0.05,0.5,0.03 64x64 3 --chnames melanin,blend,hemoglobin -d float -o "$TMP/coef.exr"
   oiiotool --pattern constant:color=0.05,1.5,0.03 8x8 3 --chnames melanin,blend,hemoglobin -d float -o "$TMP/bad.exr"
   oiiotool --pattern constant:color=0.05,0.5 8x8 2 --chnames melanin,blend -d float -o "$TMP/two.exr"
-else
-  echo "note: oiiotool not found (openimageio-tools): texture checks skipped" >&2
 fi
 
 CUBE=(voxelize --mesh "$TMP/cube.obj" --coefficients "$TMP/coef.exr" --unit-mm 10 --voxel-mm 0.5)
@@ -63,18 +62,14 @@ PY
   grep -q "active voxels" "$TMP/stdout" && ok || bad "no text summary"
 
   # ------------------------------------------------------------ interop with the OpenVDB tools
-  if command -v vdb_print >/dev/null; then
+  if skin_require vdb_print; then
     vdb_print "$TMP/good/cube.vdb" >"$TMP/vdb_print" 2>&1 && ok || bad "vdb_print failed: $(cat "$TMP/vdb_print")"
     for g in sdf melanin blend hemoglobin; do grep -q "^$g " "$TMP/vdb_print" && ok || bad "vdb_print lacks $g: $(cat "$TMP/vdb_print")"; done
-  else
-    echo "note: vdb_print not found (libopenvdb-tools): skipped" >&2
   fi
-  if command -v nanovdb_print >/dev/null; then
+  if skin_require nanovdb_print nanovdb_validate; then
     nanovdb_print "$TMP/good/cube.nvdb" >"$TMP/nanovdb_print" 2>&1 && ok || bad "nanovdb_print failed: $(cat "$TMP/nanovdb_print")"
     for g in sdf melanin blend hemoglobin; do grep -q " $g " "$TMP/nanovdb_print" && ok || bad "nanovdb_print lacks $g: $(cat "$TMP/nanovdb_print")"; done
     nanovdb_validate "$TMP/good/cube.nvdb" >"$TMP/validate" 2>&1 && ok || bad "nanovdb_validate: $(cat "$TMP/validate")"
-  else
-    echo "note: nanovdb_print not found (libnanovdb-tools): skipped" >&2
   fi
 
   # ------------------------------------------------------------ info
@@ -110,9 +105,11 @@ PY
   if [ -f "$SRC/scenes/head/head.obj" ]; then
     "$BIN" voxelize --mesh "$SRC/scenes/head/head.obj" --coefficients "$TMP/coef.exr" --unit-mm 48 --voxel-mm 2 \
       -o "$TMP/good/head.vdb" >/dev/null 2>"$TMP/stderr" && ok || bad "head: $(cat "$TMP/stderr")"
-    if command -v vdb_print >/dev/null; then
+    if skin_require vdb_print; then
       [ "$(vdb_print "$TMP/good/head.vdb" | grep -c '^\(sdf\|melanin\|blend\|hemoglobin\) ')" -eq 4 ] && ok || bad "head: vdb_print grids"
     fi
+  else
+    skin_skip "the bundled head $SRC/scenes/head/head.obj is missing"
   fi
 
   # --- ink (begin)
