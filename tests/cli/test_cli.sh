@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # CLI conventions (SPEC §8): bad input or usage → exit 2, exactly one line
 # "skinvdb: error: ..." on stderr, nothing on stdout, no output file left behind.
-# Usage: test_cli.sh path/to/skinvdb
+# Usage: test_cli.sh path/to/skinvdb   (SKIN_FILM_STATS: tests/cli/film_stats; python3 for the
+# --json checks: skipped without it, failed under CI)
 set -u
 BIN="$1"
+FS="${SKIN_FILM_STATS:-}"
 . "$(dirname "$0")/lib.sh"
 skin_test_init cli
+[ -x "$FS" ] || bad "SKIN_FILM_STATS ('$FS') is not the film_stats helper"
 
 # expect_error CODE [--creates FILE] -- ARGS...: exit CODE, one error line, empty stdout, FILE
 # (and a temporary beside it) absent.
@@ -36,7 +39,7 @@ expect_error 2 -- help frobnicate
 BIO=(bio --melanin 0.02 --blend 0.5 --hemoglobin 0.025)
 expect_ok "${BIO[@]}"
 expect_ok "${BIO[@]}" --json
-if command -v python3 >/dev/null; then
+if skin_require python3; then
   python3 - "$TMP/stdout" <<'PY' && ok || bad "bio --json keys or values wrong"
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -67,7 +70,7 @@ expect_error 2 -- slab --mus-epidermis 1,2
 expect_error 2 -- slab --estimator magic
 expect_error 2 -- slab --paths 0
 expect_ok slab --paths 2000 --threads 1 --json
-if command -v python3 >/dev/null; then
+if skin_require python3; then
   python3 - "$TMP/stdout" <<'PY' && ok || bad "slab --json keys or values wrong"
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -104,6 +107,9 @@ expect_error 2 --creates "$TMP/g4.exr" -- render "$TMP/good.json" -o "$TMP/g4.ex
 expect_error 2 --creates "$TMP/g5.exr" -- render "$TMP/good.json" -o "$TMP/g5.exr" --estimator chromatik
 
 # ------------------------------------------------------------ render: Ctrl-C saves a valid partial image
+# The partial EXR holds a positive spp below the requested one, and its pixels are a render:
+# pooled means per channel over the sphere's pixels within 4σ of a full render of that spp
+# with another seed (film_stats agree).
 "$BIN" render "$TMP/good.json" -o "$TMP/partial.exr" --no-png --spp 1000000 --threads 1 >/dev/null 2>"$TMP/int.err" &
 pid=$!
 sleep 3
@@ -111,11 +117,16 @@ kill -INT "$pid"
 wait "$pid"
 rc=$?
 [ "$rc" -eq 1 ] && ok || bad "interrupted render exited $rc, expected 1: $(cat "$TMP/int.err")"
-if command -v oiiotool >/dev/null && [ -s "$TMP/partial.exr" ]; then
-  spp=$(oiiotool --info -v "$TMP/partial.exr" | sed -n 's/^ *spp: *\([0-9]*\).*/\1/p')
-  if [ -n "$spp" ] && [ "$spp" -ge 0 ] && [ "$spp" -lt 1000000 ]; then ok; else bad "partial EXR spp '$spp'"; fi
+if [ -s "$TMP/partial.exr" ] && "$FS" info "$TMP/partial.exr" >"$TMP/partial.txt" 2>&1; then
+  read -r _ spp _ range _ <"$TMP/partial.txt"
+  echo "  partial.exr: $(cat "$TMP/partial.txt")" >&2
+  if [ "$spp" -gt 0 ] && [ "$spp" -lt 1000000 ] && [ "${range%%..*}" = "$spp" ]; then ok
+  else bad "partial EXR: spp '$spp', per-pixel samples $range: expected 0 < spp < 1000000, the smallest count"; fi
+  expect_ok render "$TMP/good.json" -o "$TMP/full.exr" --no-png --spp "$spp" --seed 2 --threads 1
+  if "$FS" agree "$TMP/partial.exr" "$TMP/full.exr" --mask depth >"$TMP/agree" 2>&1; then ok; sed 's/^/  /' "$TMP/agree" >&2
+  else bad "the partial render's pixels differ from a full render of its spp: $(cat "$TMP/agree")"; fi
 else
-  bad "interrupted render left no EXR"
+  bad "interrupted render left no readable EXR: $(cat "$TMP/partial.txt" 2>/dev/null)"
 fi
 ls -a "$TMP" | grep -q 'skinvdb-tmp' && bad "interrupted render left a temporary" || ok
 

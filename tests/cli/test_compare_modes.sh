@@ -5,14 +5,26 @@
 #     (the progressive passes add up to the plain render, bit for bit);
 #   - voxel against homogeneous on a constant-coefficient voxelized sphere, with a
 #     reference: report.json has every key with finite metrics and convergence series,
-#     report.html references only files that exist, --json prints the report;
+#     report.html references only files that exist, --json prints the report; and the
+#     numbers say what they should (issue 17 item 4): the homogeneous image agrees with the
+#     voxel reference (seed + 1, independent) in pooled means per channel over the sphere's
+#     pixels within 4σ + 1.5 % (film_stats agree; measured at 1024 spp: voxel R 0.9 % below
+#     homogeneous with these 0.5 mm voxels, G and B within 0.2 %; σ about 1.1 % at these spp,
+#     so a bias beyond ~6 % fails — test_voxel_render holds the 3 % power), the voxel image
+#     within 4σ (same mode: the noise alone), their relative MSEs against the reference agree
+#     within a factor 1.5, and
+#     each convergence series falls: by at least 10 % at every doubling of spp, to under
+#     half its 1-spp value at the end;
 #   - bad input (missing scene, bad --modes, --spp 0, ...) exits 2 with one error line and
 #     leaves the output folder empty.
-# Usage: test_compare_modes.sh path/to/skinvdb   (needs python3; oiiotool for the voxel part)
+# Usage: test_compare_modes.sh path/to/skinvdb   (SKIN_FILM_STATS: tests/cli/film_stats; needs
+# python3, and oiiotool for the voxel part: skipped without them, failed under CI)
 set -u
 BIN="$1"
+FS="${SKIN_FILM_STATS:-}"
 . "$(dirname "$0")/lib.sh"
 skin_test_init compare_modes
+if ! skin_require python3; then skin_summary; exit $?; fi
 
 # expect_error FRAGMENT -- ARGS...: exit 2, one error line containing FRAGMENT, empty stdout,
 # nothing in $TMP/bad (the -o folder of every bad call).
@@ -62,7 +74,7 @@ python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['max_abs']
   || bad "progressive equal-spp image differs from render --spp 4"
 
 # ------------------------------------------------------------ voxel against homogeneous
-if command -v oiiotool >/dev/null; then
+if skin_require oiiotool; then
   python3 - "$TMP/sphere.obj" <<'PY'
 import math, sys
 bands, lon = 24, 48
@@ -95,17 +107,20 @@ PY
   "integrator": {"spp": 4, "seed": 3}
 }
 JSON
-  "$BIN" compare-modes "$TMP/voxel.json" --modes voxel,homogeneous --spp 4 --time 0.2 --reference-spp 8 --threads 2 \
-    -o "$TMP/vh" --json >"$TMP/vh.json" 2>"$TMP/vh.err" && ok || bad "voxel,homogeneous run: $(cat "$TMP/vh.err")"
+  SPP=$(skin_spp 32)
+  REF=$(skin_spp 64)
+  "$BIN" compare-modes "$TMP/voxel.json" --modes voxel,homogeneous --spp "$SPP" --time 0.2 --reference-spp "$REF" \
+    --threads 2 -o "$TMP/vh" --json >"$TMP/vh.json" 2>"$TMP/vh.err" && ok || bad "voxel,homogeneous run: $(cat "$TMP/vh.err")"
   cmp -s "$TMP/vh.json" "$TMP/vh/report.json" && ok || bad "--json output differs from report.json"
-  python3 - "$TMP/vh/report.json" "$TMP/vh" <<'PY' && ok || bad "voxel,homogeneous report.json keys or values"
+  python3 - "$TMP/vh/report.json" "$TMP/vh" "$SPP" "$REF" <<'PY' && ok || bad "voxel,homogeneous report.json keys or values"
 import json, math, os, sys
 d = json.load(open(sys.argv[1]))
 out = sys.argv[2]
 for k in ("scene", "modes", "width", "height", "seed", "estimator", "spp", "time_seconds", "reference_spp",
           "renders", "comparisons", "ratios", "convergence", "files", "difference_scale"):
     assert k in d, k
-assert d["modes"] == ["voxel", "homogeneous"] and d["reference_spp"] == 8 and d["time_seconds"] == 0.2
+spp, ref = int(sys.argv[3]), int(sys.argv[4])
+assert d["modes"] == ["voxel", "homogeneous"] and d["reference_spp"] == ref and d["time_seconds"] == 0.2
 kinds = [(r["name"], r["kind"], r["mode"]) for r in d["renders"]]
 assert kinds == [("voxel_spp", "equal_spp", "voxel"), ("homogeneous_spp", "equal_spp", "homogeneous"),
                  ("voxel_time", "equal_time", "voxel"), ("homogeneous_time", "equal_time", "homogeneous"),
@@ -116,7 +131,7 @@ for r in d["renders"]:
         assert r[k] is not None and math.isfinite(r[k]), (r["name"], k, r[k])
     assert r["spp"] >= 1 and r["seconds"] > 0 and 0 <= r["null_collision_ratio"] < 1 and r["peak_rss_mib"] > 0
     assert os.path.isfile(os.path.join(out, r["exr"])) and os.path.isfile(os.path.join(out, r["png"]))
-assert d["renders"][0]["spp"] == 4 and d["renders"][1]["spp"] == 4 and d["renders"][4]["spp"] == 8
+assert d["renders"][0]["spp"] == spp and d["renders"][1]["spp"] == spp and d["renders"][4]["spp"] == ref
 assert d["renders"][0]["seed"] == 3 and d["renders"][4]["seed"] == 4
 assert d["renders"][0]["lookups"] > 0 and d["renders"][0]["null_collisions"] > 0
 names = [c["name"] for c in d["comparisons"]]
@@ -141,6 +156,33 @@ for s in d["convergence"]:
 for f in d["files"].values():
     assert os.path.isfile(os.path.join(out, f)), f
 PY
+  # The numbers: voxel and homogeneous are one medium here (a constant texture of the scene's
+  # fractions), so against the independent voxel reference both are noise only.
+  for img in homogeneous_spp:0.015 voxel_spp:0; do
+    bias="${img#*:}" img="${img%:*}"
+    if "$FS" agree "$TMP/vh/$img.exr" "$TMP/vh/reference.exr" --mask depth --bias "$bias" >"$TMP/agree" 2>&1; then
+      ok; echo "  $img vs reference:" >&2; sed 's/^/    /' "$TMP/agree" >&2
+    else bad "$img.exr vs reference.exr (pooled means over the sphere, 4 sigma): $(cat "$TMP/agree")"; fi
+  done
+  python3 - "$TMP/vh/report.json" <<'PY' && ok || bad "compare-modes: relative MSEs or convergence series not as noise predicts"
+import json, sys
+d = json.load(open(sys.argv[1]))
+c = {x["name"]: x for x in d["comparisons"]}
+hom, vox = c["homogeneous_spp_vs_reference"]["relative_mse"], c["voxel_spp_vs_reference"]["relative_mse"]
+print("  relative MSE against the reference: homogeneous %.4f, voxel %.4f (ratio %.3f)" % (hom, vox, hom / vox),
+      file=sys.stderr)
+assert 1 / 1.5 <= hom / vox <= 1.5, (hom, vox)
+for s in d["convergence"]:
+    p = s["points"]
+    print("  convergence %s: %s" % (s["mode"], ", ".join("%d spp %.4f" % (q["spp"], q["relative_mse"]) for q in p)),
+          file=sys.stderr)
+    for a, b in zip(p, p[1:]):
+        if b["spp"] >= 2 * a["spp"]:
+            assert b["relative_mse"] <= 0.9 * a["relative_mse"], (s["mode"], a, b)
+        else:  # a chunk cut short by the time budget: no rise beyond the noise
+            assert b["relative_mse"] <= 1.1 * a["relative_mse"], (s["mode"], a, b)
+    assert p[-1]["relative_mse"] <= 0.5 * p[0]["relative_mse"], (s["mode"], p)
+PY
   python3 - "$TMP/vh/report.html" <<'PY' && ok || bad "report.html references missing or external files"
 import os, re, sys
 path = sys.argv[1]
@@ -157,8 +199,6 @@ PY
     && ok || bad "difference.exr lacks R, G, B, Y"
   # a scene whose skin has no volume cannot run in voxel mode
   expect_error "volume" -- compare-modes "$TMP/tiny.json" --modes voxel,homogeneous -o "$TMP/bad"
-else
-  echo "note: oiiotool not found (openimageio-tools): voxel checks skipped" >&2
 fi
 
 # ------------------------------------------------------------ bad input

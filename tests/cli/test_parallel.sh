@@ -1,18 +1,18 @@
 #!/usr/bin/env bash
 # Rendering one frame across processes with GNU parallel (docs/distributed.md), on
-# localhost: parts by seed merge into one render with the summed spp; parts by crop
-# stitch into exactly the pixels of the full-frame render (same seed, same samples).
-# Usage: test_parallel.sh path/to/skinvdb
+# localhost: parts by seed merge into one render with the summed spp in every pixel whose
+# pixels are a render of that spp (pooled means per channel over the sphere within 4σ of an
+# independent render with another seed: film_stats agree); parts by crop stitch into
+# exactly the pixels of the full-frame render (same seed, same samples).
+# Usage: test_parallel.sh path/to/skinvdb   (SKIN_FILM_STATS: tests/cli/film_stats; needs GNU
+# parallel, python3 and oiiotool: skipped without them, failed under CI)
 set -u
 BIN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+FS="${SKIN_FILM_STATS:-}"
 . "$(dirname "$0")/lib.sh"
 skin_test_init parallel
-
-if ! command -v parallel >/dev/null; then
-  echo "GNU parallel is not installed (tools/setup.sh installs it)" >&2
-  echo "0 passed, 1 failed"
-  exit 1
-fi
+if ! skin_require parallel python3 oiiotool; then skin_summary; exit $?; fi
+[ -x "$FS" ] || { bad "SKIN_FILM_STATS ('$FS') is not the film_stats helper"; skin_summary; exit 1; }
 cat > "$TMP/scene.json" <<'JSON'
 {"unit_mm": 10,
  "camera": {"from": [0, 0, 5], "to": [0, 0, 0], "fov": 30, "resolution": [32, 24]},
@@ -23,16 +23,20 @@ cat > "$TMP/scene.json" <<'JSON'
 JSON
 cd "$TMP"
 
-# By seed: four processes, seeds 1..4.
-if parallel --will-cite -j 2 --halt now,fail=1 "$BIN" render scene.json --seed {} --threads 1 --no-png -o seed{}.exr \
+# By seed: four processes, seeds 1..4, 8 spp each.
+if parallel --will-cite -j 2 --halt now,fail=1 "$BIN" render scene.json --seed {} --spp 8 --threads 1 --no-png -o seed{}.exr \
      '>/dev/null 2>&1' ::: 1 2 3 4; then ok; else bad "parallel render by seed failed"; fi
 if "$BIN" merge seed1.exr seed2.exr seed3.exr seed4.exr -o merged.exr --json >merge.json 2>merge.err; then ok
 else bad "merge by seed: $(cat merge.err)"; fi
-python3 - <<'PY' && ok || bad "merged render is not 8 spp over seeds 1-4"
+python3 - <<'PY' && ok || bad "merged render is not 32 spp over seeds 1-4"
 import json
 d = json.load(open("merge.json"))
-assert d["spp"] == 8, d
+assert d["spp"] == 32, d
 PY
+"$FS" info merged.exr | grep -q '^spp 32 samples 32\.\.32 ' && ok || bad "merged.exr: not 32 samples in every pixel: $("$FS" info merged.exr 2>&1)"
+"$BIN" render scene.json --seed 5 --spp 32 --threads 1 --no-png -o single.exr >/dev/null 2>&1 && ok || bad "32 spp render failed"
+if "$FS" agree merged.exr single.exr --mask depth >agree.txt 2>&1; then ok; sed 's/^/  /' agree.txt >&2
+else bad "the merge of four seeds differs from a render of 32 spp: $(cat agree.txt)"; fi
 
 # By crop: four horizontal bands, same seed, then stitched; equal to the full frame.
 "$BIN" render scene.json --seed 9 --threads 2 --no-png -o full.exr >/dev/null 2>&1 && ok || bad "full render failed"
