@@ -13,8 +13,8 @@
 #     the truth's spread and blend (0.6 everywhere) within 0.02, and lut forward of the result
 #     gives the albedo back (RMSE < 0.002); with the default (auto) scale, from the EXR and
 #     from the PNG, melanin and hemoglobin beat the best constant guess (whose RMSE is the
-#     truth's standard deviation) by 4x. nearest and mlp are reported, not asserted (their
-#     floors belong to the inversion-accuracy issue);
+#     truth's standard deviation) by 4x. nearest and mlp only run (their floors belong to
+#     the inversion-accuracy issue);
 #   - the modes against each other: pooled means per channel over the frame (the sphere fills
 #     it), every render with its own seed, within 4σ (film_stats agree): voxel = uv on the
 #     edited texture within 4σ + 2 % (measured at 512 spp: voxel R 1.2 % below uv with these
@@ -121,11 +121,6 @@ at_most "colour round trip: lut forward of the recovered map against albedo.exr,
   "$(metric "$TMP/albedo_back.exr" "$TMP/albedo.exr" rmse)" 0.002
 echo "  reported, not asserted: the auto albedo scale $(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["albedo_scale"])' "$TMP/invert.json");" \
   "auto-scale blend RMSE $(metric "$TMP/coef.exr" "$TMP/truth.exr" rmse --channels blend)" >&2
-for f in coef_nearest coef_mlp; do
-  echo "  reported, not asserted: $f RMSE melanin $(metric "$TMP/$f.exr" "$TMP/truth.exr" rmse --channels melanin)," \
-    "hemoglobin $(metric "$TMP/$f.exr" "$TMP/truth.exr" rmse --channels hemoglobin)," \
-    "blend $(metric "$TMP/$f.exr" "$TMP/truth.exr" rmse --channels blend)" >&2
-done
 
 # ------------------------------------------------------------ edits
 run edit "$TMP/coef.exr" --tan 2 --freckles 5 --seed 1 --flush 1.5 --thickness-mm 0.12 -o "$TMP/coef_edited.exr"
