@@ -10,6 +10,7 @@ BIN="$1"
 SRC="${SKIN_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}"
 . "$(dirname "$0")/lib.sh"
 skin_test_init faults
+if ! skin_require python3; then skin_summary; exit $?; fi
 MOUNTED=""
 cleanup() {
   [ -n "$MOUNTED" ] && umount "$MOUNTED" 2>/dev/null

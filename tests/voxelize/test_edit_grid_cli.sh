@@ -4,11 +4,13 @@
 # .nvdb, and the refusals (exit 2, one line, no output file): the edits that need a
 # texture's UV space, a .nvdb input, a non-.vdb output, a thickness below the sdf band,
 # a broken .vdb. `help edit` documents the grid edits.
-# Usage: test_edit_grid_cli.sh path/to/skinvdb
+# Usage: test_edit_grid_cli.sh path/to/skinvdb   (needs oiiotool and python3: skipped without
+# them, failed under CI)
 set -u
 BIN="$1"
 . "$(dirname "$0")/../cli/lib.sh"
 skin_test_init edit_grid_cli out
+if ! skin_require oiiotool python3; then skin_summary; exit $?; fi
 
 # refused FRAGMENT ARGS...: exit 2, one stderr line "skinvdb: error: ...FRAGMENT", nothing
 # on stdout, nothing in $TMP/out.
