@@ -165,7 +165,7 @@ cat >"$TMP/modes.json" <<JSON
  "integrator": {"spp": 1, "seed": 1}}
 JSON
 SPP=$(skin_spp 96)
-R=(--spp "$SPP" --no-png --threads 2)
+R=(--spp "$SPP" --no-png --threads 1) # a 16 x 16 frame is one tile: a second thread would only wait
 # agree A B [film_stats options]: one check, pooled means per channel within 4σ (+ options).
 agree() {
   local a="$1" b="$2"; shift 2
