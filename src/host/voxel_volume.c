@@ -428,26 +428,31 @@ static skin_result_t builder_blocks(skin_context_t *ctx, const char *name, voxel
     skin_voxel_block_t *blocks = malloc(count * sizeof *blocks);
     if (!blocks)
         return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory for %zu majorant blocks", name, count);
-    pnanovdb_readaccessor_t acc[SKIN_VOXEL_FIELD_COUNT];
-    for (int f = 0; f < SKIN_VOXEL_FIELD_COUNT; f++) {
-        pnanovdb_root_handle_t root;
-        root.address.byte_offset = b->v->grid[f].root;
-        pnanovdb_readaccessor_init(&acc[f], root);
-    }
-    skin_voxel_block_t domain = {skin_rgb_splat(0.0f), skin_rgb_splat(INFINITY), SKIN_VOXEL_MIXED};
-    size_t i = 0;
+    /* Slices of blocks in parallel (each reads every voxel of its blocks: the head's grids
+     * take about a second per core), each thread with its own accessors. */
+#pragma omp parallel for schedule(dynamic, 1)
     for (int32_t z = 0; z < m->dims[2]; z++) {
+        pnanovdb_readaccessor_t acc[SKIN_VOXEL_FIELD_COUNT];
+        for (int f = 0; f < SKIN_VOXEL_FIELD_COUNT; f++) {
+            pnanovdb_root_handle_t root;
+            root.address.byte_offset = b->v->grid[f].root;
+            pnanovdb_readaccessor_init(&acc[f], root);
+        }
+        size_t i = (size_t)z * (size_t)m->dims[1] * (size_t)m->dims[0];
         for (int32_t y = 0; y < m->dims[1]; y++) {
             for (int32_t x = 0; x < m->dims[0]; x++, i++) {
                 int32_t cell[3] = {m->origin[0] + x, m->origin[1] + y, m->origin[2] + z};
                 voxel_range_t r[SKIN_VOXEL_FIELD_COUNT];
                 builder_block_ranges(b, acc, cell, r);
                 blocks[i] = voxel_bounds(b->v, r, b->sdf_tolerance);
-                for (int c = 0; c < SKIN_CHANNELS; c++) {
-                    domain.sigma_maj.v[c] = fmaxf(domain.sigma_maj.v[c], blocks[i].sigma_maj.v[c]);
-                    domain.sigma_min.v[c] = fminf(domain.sigma_min.v[c], blocks[i].sigma_min.v[c]);
-                }
             }
+        }
+    }
+    skin_voxel_block_t domain = {skin_rgb_splat(0.0f), skin_rgb_splat(INFINITY), SKIN_VOXEL_MIXED};
+    for (size_t i = 0; i < count; i++) {
+        for (int c = 0; c < SKIN_CHANNELS; c++) {
+            domain.sigma_maj.v[c] = fmaxf(domain.sigma_maj.v[c], blocks[i].sigma_maj.v[c]);
+            domain.sigma_min.v[c] = fminf(domain.sigma_min.v[c], blocks[i].sigma_min.v[c]);
         }
     }
     m->block = blocks;
