@@ -77,8 +77,11 @@ skin_refuse() {
   local rc=$?
   local what="skinvdb $*" why=""
   local errors; errors=$(grep -c '^skinvdb: error: ' "$TMP/stderr")
+  # Progress lines of stages that ran past a second ("load: done in 1.2s", "render: 40% (...)")
+  # come before an error on a loaded machine; they are not part of the message.
+  local lines; lines=$(grep -cvE '^[a-z][a-z -]*: (done in [0-9.]+s|[0-9]+% \()' "$TMP/stderr")
   if [ "$rc" -ne "$code" ]; then why="exit $rc, expected $code ($(head -c 400 "$TMP/stderr"))"
-  elif [ "$notes" -eq 0 ] && [ "$(wc -l <"$TMP/stderr")" -ne 1 ]; then
+  elif [ "$notes" -eq 0 ] && [ "$lines" -ne 1 ]; then
     why="$(wc -l <"$TMP/stderr") stderr lines, expected 1: $(head -c 600 "$TMP/stderr")"
   elif [ "$errors" -ne 1 ]; then why="$errors error lines, expected 1: $(head -c 600 "$TMP/stderr")"
   elif [ "$notes" -eq 1 ] && grep -qv '^skinvdb: ' "$TMP/stderr"; then why="stray stderr lines: $(head -c 600 "$TMP/stderr")"
