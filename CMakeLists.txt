@@ -86,6 +86,7 @@ target_link_libraries(skin_host PUBLIC m)
 add_library(skin_kernel STATIC
   # --- kernel: phase + interface (begin)
   src/kernel/phase.c
+  src/kernel/guide.c
   src/kernel/microfacet.c
   src/kernel/microfacet_albedo.c
   # --- kernel: phase + interface (end)
@@ -227,7 +228,7 @@ add_library(skin_voxel STATIC
   src/host/voxel_volume.c
 )
 target_include_directories(skin_voxel PUBLIC include PRIVATE ${SKIN_NANOVDB_PARENT})
-target_link_libraries(skin_voxel PUBLIC skin_kernel skin_host PRIVATE PkgConfig::JANSSON) # jansson: the ink band from the sidecar
+target_link_libraries(skin_voxel PUBLIC skin_kernel skin_host PRIVATE PkgConfig::JANSSON OpenMP::OpenMP_C) # jansson: the ink band from the sidecar; OpenMP: the majorant blocks
 # --- voxel medium (end)
 
 # --- edit (begin)

@@ -3,8 +3,9 @@
  *
  * One camera sample: a path from the camera through air, across the skin's rough
  * dielectric interface (microfacet.h, radiance mode), through the epidermis and dermis
- * media by free flights (chromatic flights in homogeneous layers by default, tracking.h's
- * estimators otherwise), back out, to the lights. Next-event estimation with multiple
+ * media by free flights (chromatic flights by default: guided in homogeneous layers,
+ * per-channel majorants in voxel and uv media; tracking.h's estimators otherwise), back
+ * out, to the lights. Next-event estimation with multiple
  * importance sampling (power heuristic) at every surface vertex that is not a delta
  * lobe, from outside and from inside the skin, and (settings.nee) from the volume vertices
  * inside skin through its rough surface; Russian roulette on the throughput from
@@ -69,6 +70,7 @@ typedef struct skin_kernel_object {
 typedef struct skin_kernel_settings {
     int estimator;          /* skin_estimator_t: spectral tracking, per channel, or hero + spectral MIS */
     int nee;                /* skin_nee_t: volume NEE through the surface (default), or surfaces only */
+    int guide;              /* skin_guide_mode_t: Dwivedi guiding with the chromatic estimator (default), or off */
     int rr_depth;           /* bounces before Russian roulette starts */
     int max_depth;          /* 0: no cap */
     float ray_epsilon;      /* scene units: offset of spawned rays off surfaces */

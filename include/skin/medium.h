@@ -67,6 +67,7 @@
 
 #include "skin/compat.h"
 #include "skin/vecmath.h"
+#include "skin/guide.h"
 #include "skin/uv.h"
 #include "skin/voxel.h"
 
@@ -112,6 +113,7 @@ typedef struct skin_medium_homogeneous {
     skin_rgb_t sigma_a; /* per scene unit */
     skin_rgb_t sigma_s; /* per scene unit */
     float g;            /* Henyey-Greenstein anisotropy */
+    skin_guide_t guide; /* Dwivedi guiding for the channels' highest albedo (commit; guide.h) */
 } skin_medium_homogeneous_t;
 
 typedef struct skin_medium_layered {

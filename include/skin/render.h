@@ -33,6 +33,7 @@ typedef struct skin_render_options {
     long long seed;          /* >= 0: seed */
     int estimator;           /* >= 0: skin_estimator_t */
     int nee;                 /* >= 0: skin_nee_t */
+    int guide;               /* >= 0: skin_guide_mode_t */
     int threads;             /* > 0: worker threads; 0: all cores */
     double time_limit;       /* > 0: stop at the first pass boundary past this many seconds */
     int allow_open;          /* accept open skin meshes */

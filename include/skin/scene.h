@@ -119,11 +119,18 @@ typedef enum skin_nee {
     SKIN_NEE_SURFACE = 1 /* at surface vertices only (the estimator before volume NEE) */
 } skin_nee_t;
 
+/* How directions and free flights are sampled inside homogeneous skin layers (integrator.c). */
+typedef enum skin_guide_mode {
+    SKIN_GUIDE_DWIVEDI = 0, /* phase sampling mixed with Dwivedi guiding to the surface (default, guide.h) */
+    SKIN_GUIDE_OFF = 1      /* phase sampling and classic free flights only */
+} skin_guide_mode_t;
+
 typedef struct skin_integrator_desc {
     int spp;                /* samples per pixel, default 64 */
     uint64_t seed;          /* default 1 */
     skin_estimator_t estimator;
     skin_nee_t nee;         /* default SKIN_NEE_VOLUME */
+    skin_guide_mode_t guide; /* default SKIN_GUIDE_DWIVEDI */
     int max_depth;          /* 0: no cap (Russian roulette ends paths), default 0 */
     int rr_depth;           /* Russian roulette from this many bounces, default 8 */
     int global_majorant;    /* 1: medium-wide majorants (comparison) */

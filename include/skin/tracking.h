@@ -122,6 +122,7 @@ typedef struct skin_tracking_walker {
     uint32_t steps;                  /* tentative collisions so far (safety cap) */
     int truncated;                   /* non-zero once the cap stopped the walk */
     skin_rgb_t tau_control;          /* ∫ sigma_min dt over the segments fully crossed */
+    skin_rgb_t tau_majorant;         /* ∫ sigma_maj dt over the segments fully crossed, per channel */
 } skin_tracking_walker_t;
 
 typedef enum skin_tracking_event_type {

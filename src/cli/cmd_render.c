@@ -98,7 +98,7 @@ static void emit_summary(skin_cli_t *cli, const char *exr, const char *png, cons
 static int run_render(skin_cli_t *cli, int argc, char **argv)
 {
     skin_render_options_t opt = skin_render_options_default();
-    const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL, *nee = NULL, *mode = NULL, *majorant = NULL;
+    const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL, *nee = NULL, *guide = NULL, *mode = NULL, *majorant = NULL;
     long long spp = 0, seed = -1, threads = 0, max_depth = 0;
     double time_limit = 0.0, exposure = 0.0, max_memory_gb = 8.0;
     int seen_exposure = 0, no_png = 0;
@@ -112,6 +112,7 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         {"--threads", SKIN_OPT_INT, &threads, NULL},
         {"--estimator", SKIN_OPT_STRING, &estimator, NULL},
         {"--nee", SKIN_OPT_STRING, &nee, NULL},
+        {"--guide", SKIN_OPT_STRING, &guide, NULL},
         {"--crop", SKIN_OPT_STRING, &crop_text, NULL},
         {"--time-limit", SKIN_OPT_DOUBLE, &time_limit, NULL},
         {"--exposure", SKIN_OPT_DOUBLE, &exposure, &seen_exposure},
@@ -148,6 +149,14 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
             opt.nee = SKIN_NEE_SURFACE;
         else
             res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--nee: '%s' is not volume or surface", nee);
+    }
+    if (res == SKIN_OK && guide) {
+        if (strcmp(guide, "dwivedi") == 0)
+            opt.guide = SKIN_GUIDE_DWIVEDI;
+        else if (strcmp(guide, "off") == 0)
+            opt.guide = SKIN_GUIDE_OFF;
+        else
+            res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--guide: '%s' is not dwivedi or off", guide);
     }
     if (res == SKIN_OK && estimator) {
         if (strcmp(estimator, "spectral") == 0)
@@ -269,14 +278,17 @@ const skin_command_t skin_cmd_render = {
     "  --spp N                samples per pixel (default: the scene's integrator.spp)\n"
     "  --seed S               seed (default: the scene's); same seed → bit-identical image\n"
     "                         for any --threads\n"
-    "  --estimator E          chromatic (default: in homogeneous layers a channel per flight\n"
-    "                         by throughput x albedo, mixture weights; spectral tracking in\n"
-    "                         voxel and uv media), spectral (spectral tracking everywhere),\n"
+    "  --estimator E          chromatic (default: a channel per flight by throughput x\n"
+    "                         albedo, mixture weights; in voxel and uv media delta tracking\n"
+    "                         on that channel's own majorant), spectral (spectral tracking),\n"
     "                         per-channel (one channel per path) or hero (one hero channel's\n"
     "                         free flights, all channels weighted by spectral MIS)\n"
     "  --nee N                volume (default: lights are also sampled from inside the skin,\n"
     "                         through an exit sampled from the light's side) or surface (at\n"
     "                         surface vertices only: the estimator before volume NEE)\n"
+    "  --guide G              dwivedi (default: with the chromatic estimator, half the\n"
+    "                         scatterings in homogeneous layers aim at the surface, with\n"
+    "                         longer flights that way; MIS with phase sampling) or off\n"
     "  --threads N            worker threads (default: all cores)\n"
     "  --crop x0,y0,x1,y1     render only this window of the frame (pixels, x1/y1 exclusive);\n"
     "                         crops of one frame join with 'skinvdb merge'\n"

@@ -58,6 +58,7 @@ skin_render_options_t skin_render_options_default(void)
     o.seed = -1;
     o.estimator = -1;
     o.nee = -1;
+    o.guide = -1;
     return o;
 }
 
@@ -381,6 +382,7 @@ static skin_result_t render_build(skin_context_t *ctx, skin_render_t *r, const s
     int estimator = opt->estimator >= 0 ? opt->estimator : (int)in->estimator;
     kd->settings.estimator = estimator;
     kd->settings.nee = opt->nee >= 0 ? opt->nee : (int)in->nee;
+    kd->settings.guide = opt->guide >= 0 ? opt->guide : (int)in->guide;
     kd->settings.rr_depth = in->rr_depth;
     kd->settings.max_depth = opt->max_depth > 0 ? opt->max_depth : in->max_depth;
     /* Far below the epidermis (a fraction of t) and above float noise at the scene's scale. */

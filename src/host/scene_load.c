@@ -41,6 +41,7 @@ _Static_assert(sizeof(skin_camera_type_t) == sizeof(int), "enum fields are int-s
 _Static_assert(sizeof(skin_medium_mode_t) == sizeof(int), "enum fields are int-sized");
 _Static_assert(sizeof(skin_estimator_t) == sizeof(int), "enum fields are int-sized");
 _Static_assert(sizeof(skin_nee_t) == sizeof(int), "enum fields are int-sized");
+_Static_assert(sizeof(skin_guide_mode_t) == sizeof(int), "enum fields are int-sized");
 _Static_assert(SKIN_MICROFACET_BECKMANN == 0 && SKIN_MICROFACET_GGX == 1, "distribution words follow the enum");
 
 /* ---------------------------------------------------------------- words */
@@ -53,6 +54,7 @@ static const char *const scene_mode_words[] = {"homogeneous", "uv", "voxel", NUL
 static const char *const scene_distribution_words[] = {"beckmann", "ggx", NULL};
 static const char *const scene_estimator_words[] = {"spectral", "per-channel", "hero", "chromatic", NULL};
 static const char *const scene_nee_words[] = {"volume", "surface", NULL};
+static const char *const scene_guide_words[] = {"dwivedi", "off", NULL};
 static const char *const scene_majorant_words[] = {"local", "global", NULL};
 
 /* ---------------------------------------------------------------- key tables */
@@ -149,6 +151,7 @@ static const scene_key_t scene_integrator_keys[] = {
     {"seed", SCENE_KIND_U64, SCENE_TYPES_ALL, 0, INTEG(seed), 0, INFINITY, NULL},
     {"estimator", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(estimator), 0, 0, scene_estimator_words},
     {"nee", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(nee), 0, 0, scene_nee_words},
+    {"guide", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(guide), 0, 0, scene_guide_words},
     {"max_depth", SCENE_KIND_INT, SCENE_TYPES_ALL, 0, INTEG(max_depth), 0, 100000, NULL},
     {"rr_depth", SCENE_KIND_INT, SCENE_TYPES_ALL, 0, INTEG(rr_depth), 1, 100000, NULL},
     {"majorant", SCENE_KIND_ENUM, SCENE_TYPES_ALL, 0, INTEG(global_majorant), 0, 0, scene_majorant_words},
@@ -183,6 +186,7 @@ static void scene_defaults(skin_scene_desc_t *s)
     s->integrator.seed = 1;
     s->integrator.estimator = SKIN_ESTIMATOR_CHROMATIC;
     s->integrator.nee = SKIN_NEE_VOLUME;
+    s->integrator.guide = SKIN_GUIDE_DWIVEDI;
     s->integrator.max_depth = 0;
     s->integrator.rr_depth = 8;
     s->integrator.global_majorant = 0;

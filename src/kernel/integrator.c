@@ -23,7 +23,8 @@
  *   A  phase sampling at x, free flight to y, light sampling at y (surface NEE),
  *   B  phase sampling at x, free flight to y, BSDF sampling at y, escape to the light,
  *   C  light sampling at x, exit sampling from the light's side, transmittance x → y;
- * densities in (direction at x) × (light direction): A = p_phase l, B = p_phase b,
+ * densities in (direction at x) × (light direction): A = p_phase l, B = p_phase b (p_phase:
+ * the scattering's density at x, guided or not: scatter_pdf),
  * C = l p_exit (l the light's solid-angle pdf, b the BSDF's; for a delta light only A and
  * C exist, in the direction at x alone). A and B learn of C through the path's record of
  * its last volume vertex (vnee_*), kept from the scattering to the exit after it. The
@@ -32,6 +33,12 @@
  * and Mitsuba 3 stop shadow rays at dielectrics and have no C; it is what lets a sun be
  * seen from inside the skin without the surface's narrow refraction lobe being hit by
  * chance. settings.nee == SKIN_NEE_SURFACE keeps A and B only (the previous estimator).
+ *
+ * Free flights (chromatic estimator, the default): a channel per flight in proportion to
+ * throughput × albedo with mixture weights over the channels; in homogeneous layers the
+ * distance is sampled before the scene is cast and half the scatterings are
+ * Dwivedi-guided towards the surface (scatter_direction, guide.h), in voxel and uv media
+ * delta tracking runs against the sampled channel's own majorant (chromatic_flight_null).
  *
  * Geometric normals come from the mesh (counter-clockwise from outside, so outward);
  * the shading frame is the interpolated vertex normal, and a sample whose direction
@@ -43,6 +50,7 @@
 
 #include "kernel/embree_ray.h"
 
+#include "skin/guide.h"
 #include "skin/phase.h"
 
 /* Volume NEE is tried with a probability that follows the transmittance its connection
@@ -71,13 +79,21 @@ typedef struct path_state {
                                 object the path is in (volume NEE's exit frame) */
     skin_vec3_t skin_point;  /* that vertex's position, scene units (the depth of volume vertices) */
     /* The last volume vertex while its flight and the exit after it are strategies A and B
-     * of volume NEE (see the top of the file); vnee_phase_pdf = 0 when there is none. */
-    float vnee_phase_pdf;    /* phase pdf of the direction sampled there, per sr */
+     * of volume NEE (see the top of the file); vnee_scatter_pdf = 0 when there is none. */
+    float vnee_scatter_pdf;  /* density of the direction sampled there (scatter_pdf), per sr */
     float vnee_probability;  /* the probability with which C was tried there, (0, 1] */
     skin_vec3_t vnee_origin; /* its position, scene units */
     skin_vec3_t vnee_dir;    /* the direction sampled there, unit (its exit frame is skin_normal,
                                 which only changes at the outer-surface vertices that end the record) */
     int vnee_object;         /* the skin object it is in */
+    /* The next free flight's share in Dwivedi-guided sampling (set by the scattering that
+     * chose its direction, consumed by the flight; see scatter_direction). */
+    float guide_fraction;    /* probability of the guided strategy there, [0, 1); 0: classic only */
+    float guide_ratio;       /* guided direction pdf / phase pdf of the direction taken, unitless */
+    float guide_stretch;     /* guided flight's sigma_t factor along it, 1 - mu / nu */
+    int guided;              /* 1: this flight's direction and distance come from the guided strategy */
+    skin_rgb_t albedo_hint;  /* single-scattering albedo at the last real collision in a heterogeneous
+                                medium (1 before one): the chromatic estimator's channel choice there */
 } path_state_t;
 
 /* A ray-surface intersection with its frame. */
@@ -302,7 +318,7 @@ static int light_seen_from(const skin_kernel_data_t *kd, const skin_light_sample
 static float vnee_ratio(const path_state_t *path, const skin_interface_t *bsdf, skin_vec3_t to_light)
 {
     return path->vnee_probability * vnee_exit_pdf(bsdf, path->skin_normal, to_light, path->vnee_dir) /
-           path->vnee_phase_pdf;
+           path->vnee_scatter_pdf;
 }
 
 /* Next-event estimation at a dielectric interface vertex: wo (local) is the way back.
@@ -356,7 +372,7 @@ static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, con
     interface_frame(hit, path->dir, &frame, &wo);
     /* The exit after a volume NEE vertex: A and B of its MIS (the record is dropped below
      * unless the path leaves the skin here, for B's escape). */
-    int vnee = path->vnee_phase_pdf > 0.0f && !from_outside && geom->kind == SKIN_GEOM_SKIN_OUTER &&
+    int vnee = path->vnee_scatter_pdf > 0.0f && !from_outside && geom->kind == SKIN_GEOM_SKIN_OUTER &&
                geom->object == path->object;
     if (!skin_interface_is_specular(&obj->interface))
         interface_nee(kd, path, hit, &frame, &obj->interface, wo, vnee, rng, stats, out);
@@ -380,7 +396,7 @@ static int shade_interface(const skin_kernel_data_t *kd, path_state_t *path, con
     path->throughput = skin_rgb_scale(path->throughput, s.weight);
     path->mis_pdf = (s.flags & SKIN_INTERFACE_SPECULAR) ? 0.0f : s.pdf;
     if (!(vnee && !reflected && !(s.flags & SKIN_INTERFACE_SPECULAR)))
-        path->vnee_phase_pdf = 0.0f;
+        path->vnee_scatter_pdf = 0.0f;
     if (geom->kind == SKIN_GEOM_SKIN_OUTER) {
         if (!path->entered_skin && from_outside && reflected)
             path->specular_path = 1;
@@ -440,7 +456,7 @@ static int shade_surface(const skin_kernel_data_t *kd, path_state_t *path, const
     const skin_kernel_geom_t *geom = &kd->geoms[hit->geom];
     stats->surface_events++;
     if (geom->kind != SKIN_GEOM_SKIN_OUTER)
-        path->vnee_phase_pdf = 0.0f; /* only the skin's own exit continues a volume NEE record */
+        path->vnee_scatter_pdf = 0.0f; /* only the skin's own exit continues a volume NEE record */
     switch (geom->kind) {
     case SKIN_GEOM_SKIN_OUTER:
     case SKIN_GEOM_DIELECTRIC:
@@ -583,6 +599,69 @@ static void hero_flight(const skin_medium_t *medium, const skin_tracking_ray_t *
         hero_flight_null(medium, ray, path, rng, stats, ev);
 }
 
+/* ---------------------------------------------------------------- guided scattering */
+
+/* The share of Dwivedi-guided directions at a scattering in `medium` (guide.h); 0 where
+ * guiding is off: another estimator (the guided flight is the chromatic one's), a
+ * heterogeneous medium, a layer with no diffusion length. */
+static float guide_fraction(const skin_kernel_data_t *kd, const skin_medium_t *medium, const skin_phase_t *phase)
+{
+    if (kd->settings.guide != SKIN_GUIDE_DWIVEDI || kd->settings.estimator != SKIN_ESTIMATOR_CHROMATIC ||
+        medium->type != SKIN_MEDIUM_HOMOGENEOUS || !(medium->data.homogeneous.guide.nu > 0.0f))
+        return 0.0f;
+    return skin_guide_fraction(phase->g);
+}
+
+/* The density (per sr) of scattering from d_in into d where a share f of the directions is
+ * guided: (1 - f) p_phase + f p_guide, the guide about the outward normal the path last
+ * met. Volume NEE's MIS weighs its exits against this. */
+static float scatter_pdf(const path_state_t *path, const skin_medium_t *medium, const skin_phase_t *phase, float f,
+                         skin_vec3_t d_in, skin_vec3_t d)
+{
+    float p = skin_phase_pdf(phase, d_in, d);
+    if (f > 0.0f)
+        p = (1.0f - f) * p + f * skin_guide_pdf(&medium->data.homogeneous.guide, skin_vec3_dot(d, path->skin_normal));
+    return p;
+}
+
+/*
+ * The direction after a scattering at the end of path->dir, and its density (*pdf, per
+ * sr; scatter_pdf). With guiding on, a share f of the scatterings draws the cosine to
+ * path->skin_normal from the guide and the azimuth uniformly, the rest samples the phase
+ * function; the next flight then draws its distance from the same strategy and weighs
+ * the pair by the mixture density over {classic, guided} x channels (chromatic_flight),
+ * which is where the phase function's value cancels. Unguided, the phase sampling's
+ * weight is 1 and nothing is left for the flight to do.
+ */
+static skin_vec3_t scatter_direction(const skin_kernel_data_t *kd, path_state_t *path, const skin_medium_t *medium,
+                                     const skin_phase_t *phase, skin_rng_t *rng, float *pdf)
+{
+    float f = guide_fraction(kd, medium, phase);
+    int guided = f > 0.0f && skin_rng_uniform(rng) < f;
+    float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng);
+    const skin_guide_t *guide = &medium->data.homogeneous.guide;
+    skin_vec3_t d;
+    if (guided) {
+        float mu = skin_guide_sample_cos(guide, u1), sin_theta = sqrtf(fmaxf(0.0f, 1.0f - mu * mu));
+        float phi = 2.0f * SKIN_PI * u2;
+        skin_frame_t frame = skin_frame_from_normal(path->skin_normal);
+        d = skin_frame_to_world(&frame, skin_vec3(sin_theta * cosf(phi), sin_theta * sinf(phi), mu));
+    } else {
+        d = skin_phase_sample(phase, path->dir, u1, u2).d_out;
+    }
+    float phase_pdf = skin_phase_pdf(phase, path->dir, d);
+    path->guide_fraction = f;
+    path->guided = guided;
+    *pdf = phase_pdf;
+    if (f > 0.0f) {
+        float mu = skin_vec3_dot(d, path->skin_normal), guide_pdf = skin_guide_pdf(guide, mu);
+        path->guide_ratio = guide_pdf / phase_pdf;
+        path->guide_stretch = skin_guide_stretch(guide, mu);
+        *pdf = (1.0f - f) * phase_pdf + f * guide_pdf;
+    }
+    return d;
+}
+
 /* ---------------------------------------------------------------- volume NEE */
 
 /* From x inside the path's skin object along d to the object's outer surface: the hit
@@ -645,9 +724,9 @@ static float vnee_probability(const path_state_t *path, const skin_medium_t *med
  * path->skin_normal, the transmittance to the exit point y and the interface there.
  * d_in is the travel direction into x, `phase` the phase function there.
  */
-static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, skin_vec3_t x, skin_vec3_t d_in,
-                       const skin_phase_t *phase, float probability, skin_rng_t *rng, skin_render_stats_t *stats,
-                       skin_film_sample_t *out)
+static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, const skin_medium_t *medium,
+                       skin_vec3_t x, skin_vec3_t d_in, const skin_phase_t *phase, float probability, skin_rng_t *rng,
+                       skin_render_stats_t *stats, skin_film_sample_t *out)
 {
     const skin_interface_t *bsdf = &kd->objects[path->object].interface;
     float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng), u3 = skin_rng_uniform(rng);
@@ -684,7 +763,7 @@ static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, s
     float f = skin_interface_eval_pdf(bsdf, wo_y, wi_y, &bsdf_pdf);
     if (!(f > 0.0f) || !unoccluded(kd, spawn(kd, y.p, y.ng, to_light), to_light, distance, stats))
         return;
-    float phase_pdf = skin_phase_pdf(phase, d_in, d);
+    float phase_pdf = scatter_pdf(path, medium, phase, guide_fraction(kd, medium, phase), d_in, d);
     float l = ls.is_delta ? 1.0f : ls.pdf, b = ls.is_delta ? 0.0f : bsdf_pdf;
     float c = l * probability * s.pdf / phase_pdf; /* C relative to A's p_phase */
     float weight = phase_pdf > 0.0f ? power_heuristic3(c, l, b) : 1.0f;
@@ -728,14 +807,24 @@ static int chromatic_flight(const skin_kernel_data_t *kd, const skin_medium_t *m
     int c = u < weight[0] ? 0 : (u < weight[0] + weight[1] ? 1 : 2);
     if (!(weight[c] > 0.0f))
         c = weight[2] > 0.0f ? 2 : (weight[1] > 0.0f ? 1 : 0);
-    float t = sigma_t[c] > 0.0f ? -logf(1.0f - skin_rng_uniform(rng)) / sigma_t[c] : INFINITY;
+    /* Guided flights (scatter_direction) draw from sigma_t stretched along their direction,
+     * and the mixture is over {classic, guided} x channels. */
+    float f = path->guide_fraction, r = path->guide_ratio, stretch = path->guide_stretch;
+    path->guide_fraction = 0.0f;
+    float sigma_sample = sigma_t[c] * (f > 0.0f && path->guided ? stretch : 1.0f);
+    float t = sigma_sample > 0.0f ? -logf(1.0f - skin_rng_uniform(rng)) / sigma_sample : INFINITY;
     int has_hit = cast(kd, path->origin, path->dir, t, stats, hit);
     float d = has_hit ? hit->t : t, mixture = 0.0f, transmittance[3];
     if (!has_hit && !(d < INFINITY))
         return -1; /* no boundary in a medium that does not scatter: a leak */
     for (int k = 0; k < 3; ++k) {
         transmittance[k] = expf(-sigma_t[k] * d);
-        mixture += weight[k] / total * (has_hit ? transmittance[k] : sigma_t[k] * transmittance[k]);
+        float p = has_hit ? transmittance[k] : sigma_t[k] * transmittance[k];
+        if (f > 0.0f) {
+            float sigma_g = sigma_t[k] * stretch, transmittance_g = expf(-sigma_g * d);
+            p = (1.0f - f) * p + f * r * (has_hit ? transmittance_g : sigma_g * transmittance_g);
+        }
+        mixture += weight[k] / total * p;
     }
     stats->tracking.lookups++;
     if (!(mixture > 0.0f))
@@ -755,6 +844,91 @@ static int chromatic_flight(const skin_kernel_data_t *kd, const skin_medium_t *m
     return has_hit ? 2 : 1;
 }
 
+/*
+ * The chromatic estimator's flight in a heterogeneous medium (voxel, uv): the channel c
+ * is picked as in a homogeneous layer (throughput x the albedo of the path's last real
+ * collision), and delta tracking runs against c's own majorant mu_c, each tentative
+ * collision real with probability sigma_t,c / mu_c. Every channel k is its own
+ * null-scattering integral with its own majorant mu_k (Miller et al. 2019), and the
+ * one-sample MIS over the channel choice is over the whole flight: channel j's density
+ * of the flight's tentative collisions and their kinds is
+ *   Q_j = e^(-integral of mu_j) x prod over nulls (mu_j - sigma_t,j) x (sigma_t,j at a real one),
+ * and channel k's contribution is Q_k with sigma_s,k in place of sigma_t,k, so
+ *   w_k *= Q_k albedo_k / sum_j P_j Q_j    (a collision; Q_k alone at the boundary).
+ * Per-channel majorants matter in skin: the blue epidermis's sigma_t is three times the
+ * red dermis's, and with one majorant for all channels a red walk was mostly nulls.
+ * The products are rescaled to their maximum at every step (ratios are all that count).
+ */
+static int chromatic_flight_null(const skin_medium_t *medium, const skin_tracking_ray_t *ray, path_state_t *path,
+                                 skin_rng_t *rng, skin_render_stats_t *stats, skin_tracking_event_t *ev)
+{
+    float weight[3], total = 0.0f, q[3] = {1.0f, 1.0f, 1.0f}, albedo[3] = {1.0f, 1.0f, 1.0f};
+    for (int k = 0; k < 3; ++k) {
+        weight[k] = fabsf(path->throughput.v[k]) * path->albedo_hint.v[k];
+        total += weight[k];
+    }
+    if (!(total > 0.0f))
+        return 0;
+    float u = skin_rng_uniform(rng) * total;
+    int c = u < weight[0] ? 0 : (u < weight[0] + weight[1] ? 1 : 2);
+    if (!(weight[c] > 0.0f))
+        c = weight[2] > 0.0f ? 2 : (weight[1] > 0.0f ? 1 : 0);
+    skin_tracking_walker_t w;
+    skin_tracking_point_t pt;
+    skin_tracking_walker_init(&w, medium, ray, SKIN_TRACKING_RATE_CHANNEL, c);
+    ev->type = SKIN_TRACKING_ESCAPE;
+    ev->t = ray->t_max;
+    skin_rgb_t tau;
+    for (;;) {
+        if (!skin_tracking_walker_next(&w, rng, &stats->tracking, &pt)) {
+            if (w.truncated)
+                return 0;
+            tau = w.tau_majorant;
+            break;
+        }
+        float sigma_t[3], peak = 0.0f;
+        for (int k = 0; k < 3; ++k)
+            sigma_t[k] = pt.coef.sigma_a.v[k] + pt.coef.sigma_s.v[k];
+        int real = skin_rng_uniform(rng) * pt.mu < sigma_t[c];
+        for (int k = 0; k < 3; ++k) {
+            /* a float-rounding overshoot of the majorant is no density */
+            q[k] *= real ? sigma_t[k] : fmaxf(0.0f, pt.segment.sigma_maj.v[k] - sigma_t[k]);
+            peak = fmaxf(peak, q[k]);
+        }
+        if (!(peak > 0.0f))
+            return 0;
+        for (int k = 0; k < 3; ++k)
+            q[k] /= peak;
+        if (real) {
+            stats->tracking.real_collisions++;
+            for (int k = 0; k < 3; ++k) {
+                albedo[k] = sigma_t[k] > 0.0f ? pt.coef.sigma_s.v[k] / sigma_t[k] : 0.0f;
+                tau.v[k] = w.tau_majorant.v[k] + pt.segment.sigma_maj.v[k] * (pt.t - pt.segment.t0);
+            }
+            ev->type = SKIN_TRACKING_SCATTER;
+            ev->t = pt.t;
+            ev->p = pt.p;
+            ev->coef = pt.coef;
+            break;
+        }
+        stats->tracking.null_collisions++;
+    }
+    float mixture = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        q[k] *= expf(tau.v[c] - tau.v[k]); /* e^(-tau_k) relative to the sampled channel's */
+        mixture += weight[k] / total * q[k];
+    }
+    if (!(mixture > 0.0f) || !(mixture < INFINITY))
+        return 0;
+    int scattered = ev->type == SKIN_TRACKING_SCATTER;
+    for (int k = 0; k < 3; ++k)
+        path->throughput.v[k] *= q[k] * (scattered ? albedo[k] : 1.0f) / mixture;
+    if (scattered)
+        path->albedo_hint = skin_rgb(albedo[0], albedo[1], albedo[2]);
+    ev->throughput = path->throughput;
+    return 1;
+}
+
 /* One flight inside the current skin layer. 0 ends the path. */
 static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rng_t *rng,
                        skin_render_stats_t *stats, skin_film_sample_t *out)
@@ -764,7 +938,12 @@ static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rn
     const skin_medium_t *medium = obj->voxel ? &obj->volume : &obj->layer[path->layer];
     skin_tracking_event_t ev;
     int has_hit;
-    if (kd->settings.estimator == SKIN_ESTIMATOR_CHROMATIC && medium->type == SKIN_MEDIUM_HOMOGENEOUS) {
+    if (kd->settings.estimator == SKIN_ESTIMATOR_CHROMATIC && medium->type != SKIN_MEDIUM_HOMOGENEOUS) {
+        has_hit = cast(kd, path->origin, path->dir, INFINITY, stats, &hit);
+        skin_tracking_ray_t ray = {path->origin, path->dir, 0.0f, has_hit ? hit.t : INFINITY};
+        if (!chromatic_flight_null(medium, &ray, path, rng, stats, &ev))
+            return 0;
+    } else if (kd->settings.estimator == SKIN_ESTIMATOR_CHROMATIC) {
         int flight = chromatic_flight(kd, medium, path, rng, stats, &hit, &ev);
         if (flight <= 0) {
             stats->leaks += flight < 0;
@@ -795,16 +974,16 @@ static int medium_step(const skin_kernel_data_t *kd, path_state_t *path, skin_rn
                       : 0.0f;
         int vnee = q > 0.0f;
         if (vnee && (q >= 1.0f || skin_rng_uniform(rng) < q))
-            volume_nee(kd, path, ev.p, path->dir, &phase, q, rng, stats, out);
-        float u1 = skin_rng_uniform(rng), u2 = skin_rng_uniform(rng);
-        skin_phase_sample_t ps = skin_phase_sample(&phase, path->dir, u1, u2);
+            volume_nee(kd, path, medium, ev.p, path->dir, &phase, q, rng, stats, out);
+        float pdf;
+        skin_vec3_t d = scatter_direction(kd, path, medium, &phase, rng, &pdf);
         path->origin = ev.p;
-        path->dir = ps.d_out;
+        path->dir = d;
         path->mis_pdf = 0.0f;
-        path->vnee_phase_pdf = vnee ? ps.pdf : 0.0f;
+        path->vnee_scatter_pdf = vnee ? pdf : 0.0f;
         path->vnee_probability = q;
         path->vnee_origin = ev.p;
-        path->vnee_dir = ps.d_out;
+        path->vnee_dir = d;
         path->vnee_object = path->object;
         return survive(kd, path, rng);
     }
@@ -841,6 +1020,7 @@ void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, sk
     else if (kd->settings.estimator == SKIN_ESTIMATOR_HERO)
         path.channel = (int)fminf(2.0f, 3.0f * skin_rng_uniform(rng));
     path.pdf_ratio = skin_rgb_splat(1.0f);
+    path.albedo_hint = skin_rgb_splat(1.0f);
     stats->paths++;
 
     for (uint32_t events = 0; events < PATH_MAX_EVENTS; ++events) {
@@ -854,7 +1034,7 @@ void skin_integrator_sample(const skin_kernel_data_t *kd, float fx, float fy, sk
             float light_pdf = 0.0f;
             skin_rgb_t L = skin_light_eval_infinite(kd->lights, path.dir, &light_pdf);
             float weight = path.mis_pdf > 0.0f ? power_heuristic(path.mis_pdf, light_pdf) : 1.0f;
-            if (path.vnee_phase_pdf > 0.0f && path.mis_pdf > 0.0f) { /* B after a volume NEE vertex */
+            if (path.vnee_scatter_pdf > 0.0f && path.mis_pdf > 0.0f) { /* B after a volume NEE vertex */
                 float c = light_pdf * vnee_ratio(&path, &kd->objects[path.vnee_object].interface, path.dir);
                 weight = power_heuristic3(path.mis_pdf, light_pdf, c);
             }

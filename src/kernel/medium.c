@@ -152,6 +152,15 @@ const char *skin_medium_commit(skin_medium_t *m)
             return "anisotropy g must lie in (-1, 1)";
         m->sigma_maj_global = skin_rgb_add(h->sigma_a, h->sigma_s);
         m->sigma_min_global = m->sigma_maj_global;
+        /* The most scattering channel's nu: guiding fitted to a more absorbing channel
+         * than a path carries overshoots (Cycles makes the same choice). */
+        double alpha_max = 0.0;
+        for (int k = 0; k < SKIN_CHANNELS; ++k) {
+            double sigma_t = (double)h->sigma_a.v[k] + (double)h->sigma_s.v[k];
+            if (sigma_t > 0.0 && h->sigma_s.v[k] / sigma_t > alpha_max)
+                alpha_max = h->sigma_s.v[k] / sigma_t;
+        }
+        m->data.homogeneous.guide = skin_guide_make(alpha_max);
         break;
     }
     case SKIN_MEDIUM_LAYERED:

@@ -57,6 +57,7 @@ void skin_tracking_walker_init(skin_tracking_walker_t *w, const skin_medium_t *m
     w->steps = 0;
     w->truncated = 0;
     w->tau_control = skin_rgb_splat(0.0f);
+    w->tau_majorant = skin_rgb_splat(0.0f);
 }
 
 /* The current segment is crossed to its end: add its control optical depth. */
@@ -66,6 +67,8 @@ static void skin_tracking_walker_finish_segment(skin_tracking_walker_t *w)
     for (int c = 0; c < SKIN_CHANNELS; c++) {
         if (w->segment.sigma_min.v[c] > 0.0f)
             w->tau_control.v[c] += w->segment.sigma_min.v[c] * length;
+        if (w->segment.sigma_maj.v[c] > 0.0f)
+            w->tau_majorant.v[c] += w->segment.sigma_maj.v[c] * length;
     }
     w->t = w->segment.t1;
     w->in_segment = 0;

@@ -94,9 +94,10 @@ scene syntax "{\"camera\": {\"from\": [0, 0, 5],, }"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n' > "$TMP/open.obj"
 scene open_mesh "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"mesh\": \"open.obj\"}]}"
 scene bad_nee "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [], \"integrator\": {\"nee\": \"everywhere\"}}"
+scene bad_guide "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [], \"integrator\": {\"guide\": \"always\"}}"
 expect_ok render "$TMP/good.json" -o "$TMP/good.exr" --threads 1
 [ -s "$TMP/good.exr" ] && [ -s "$TMP/good.png" ] && ok || bad "render did not write good.exr and good.png"
-for s in unknown_key wrong_type missing_mesh huge syntax open_mesh bad_nee; do
+for s in unknown_key wrong_type missing_mesh huge syntax open_mesh bad_nee bad_guide; do
   expect_error 2 --creates "$TMP/$s.exr" -- render "$TMP/$s.json" -o "$TMP/$s.exr"
 done
 expect_error 2 --creates "$TMP/none.exr" -- render "$TMP/does_not_exist.json" -o "$TMP/none.exr"
@@ -105,6 +106,7 @@ expect_error 2 --creates "$TMP/g3.exr" -- render "$TMP/good.json" -o "$TMP/g3.ex
 expect_error 2 -- render "$TMP/good.json"
 expect_error 2 --creates "$TMP/g4.exr" -- render "$TMP/good.json" -o "$TMP/g4.exr" --nee everywhere
 expect_error 2 --creates "$TMP/g5.exr" -- render "$TMP/good.json" -o "$TMP/g5.exr" --estimator chromatik
+expect_error 2 --creates "$TMP/g6.exr" -- render "$TMP/good.json" -o "$TMP/g6.exr" --guide sometimes
 
 # ------------------------------------------------------------ render: Ctrl-C saves a valid partial image
 # The partial EXR holds a positive spp below the requested one, and its pixels are a render:

@@ -329,7 +329,7 @@ static const test_error_case_t test_key_cases[] = {
     {"{" CAMERA ", \"lights\": [{\"type\": \"point\", \"position\": [0, 0, 0], \"radiance\": [1, 1, 1]}]}", BAD,
      "scene.json: lights[0].radiance: not a key of a point light (only of background lights)"},
     {"{" CAMERA ", \"integrator\": {\"samples\": 4}}", BAD,
-     "scene.json: integrator.samples: unknown key (integrator takes: spp, seed, estimator, nee, max_depth, "
+     "scene.json: integrator.samples: unknown key (integrator takes: spp, seed, estimator, nee, guide, max_depth, "
      "rr_depth, majorant)"},
     /* wrong types */
     {SKIN_OBJ(", \"roughness\": \"rough\""), BAD,

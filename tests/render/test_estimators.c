@@ -41,6 +41,7 @@
 #define SPHERE_BANDS 48
 #define POWER_REL 0.0075      /* 4σ below 3 % */
 #define POWER_REL_SMALL_LIGHT 0.011 /* the old estimator under small lights: 4σ below 4.4 % */
+#define POWER_REL_STRIPED 0.0095    /* red in the dark striped texture: 4σ below 3.8 % */
 
 /* Lights of the cases; "%s" in the environment's is the map's path. */
 #define LIGHT_BACKGROUND "{\"type\": \"background\", \"radiance\": [1, 1, 1]}"
@@ -137,6 +138,61 @@ static void test_homogeneous_lights(void)
     agree("smooth, background", LIGHT_BACKGROUND, SHAPE_SPHERE, "homogeneous", "0", 256, 448, POWER_REL);
 }
 
+/* Stripes of melanin along u and of hemoglobin along v (fractions of the fixture's
+ * procedural texture): melanin 0.01..0.31, hemoglobin 0.005..0.105, blend 0.6. */
+static void striped_texel(double u, double v, const void *user, float fractions[3])
+{
+    (void)user;
+    fractions[0] = (float)(0.01 + 0.3 * (0.5 + 0.5 * sin(12.0 * 3.14159265358979 * u)));
+    fractions[1] = 0.6f;
+    fractions[2] = (float)(0.005 + 0.1 * (0.5 + 0.5 * cos(8.0 * 3.14159265358979 * v)));
+}
+
+/*
+ * The chromatic estimator's heterogeneous flight (per-channel majorants, MIS over the
+ * whole flight) against spectral tracking (one majorant, tracking.c) in voxel and uv mode
+ * on a texture that varies across the frame, so that the majorants are loose and null
+ * collisions are most of the tentative ones: the flights differ, everything else is the
+ * same. Against a 4096-spp pair (seeds 11, 12) the voxel case agreed within 0.4 % in R
+ * (-1.7σ) and 0.1 % in G and B. Power, measured once by hand: with every heterogeneous
+ * flight's weight scaled by 1.003 (the long red walks compound it to +4 to 5 % of the red
+ * image, +0.7 % in G), red fails at +5.7σ (voxel) and +5.2σ (uv).
+ */
+static void test_heterogeneous_flights(void)
+{
+    char obj[1024], coef[1024], vdb[1024];
+    skin_fixture_tmp_path(obj, sizeof obj, "est_striped.obj");
+    skin_fixture_tmp_path(coef, sizeof coef, "est_striped.exr");
+    skin_fixture_tmp_path(vdb, sizeof vdb, "est_striped.vdb");
+    if (!SKIN_CHECK(skin_fixture_sphere_obj_write(obj, SPHERE_BANDS, 1.0, SKIN_FIXTURE_POLES_ZERO_AREA)) ||
+        !SKIN_CHECK(skin_fixture_coefficients_write_procedural(coef, 128, 64, striped_texel, NULL)))
+        return;
+    skin_fixture_voxelize_options_t grid = {.unit_mm = 10.0, .voxel_mm = 0.2, .dermis_depth_mm = 2.0};
+    if (!SKIN_CHECK(skin_fixture_voxelize(obj, coef, vdb, &grid) == SKIN_OK))
+        return;
+    const char *shape = "\"mesh\": \"est_striped.obj\", \"coefficients\": \"est_striped.exr\","
+                        " \"volume\": \"est_striped.nvdb\"";
+    const char *modes[] = {"voxel", "uv"};
+    const int spp_fresh[] = {512, 320}, spp_old[] = {384, 320};
+    int d = spp_divisor();
+    for (int m = 0; m < 2; ++m) {
+        char json[4096], what[128];
+        pooled_t fresh, old;
+        snprintf(json, sizeof json, SCENE, LIGHT_DIRECTIONAL, shape, modes[m], "0.35", spp_fresh[m] / d, 6,
+                 "chromatic", "volume");
+        int ok = render_pooled(json, &fresh, NULL);
+        snprintf(json, sizeof json, SCENE, LIGHT_DIRECTIONAL, shape, modes[m], "0.35", spp_old[m] / d, 7,
+                 "spectral", "volume");
+        ok &= render_pooled(json, &old, NULL);
+        snprintf(what, sizeof what, "%s, striped texture, sun: chromatic vs spectral flights", modes[m]);
+        if (ok)
+            check_pooled(what, "chromatic", &fresh, "spectral", &old, POWER_REL_STRIPED);
+    }
+    const char *names[] = {"est_striped.obj", "est_striped.exr", "est_striped.vdb", "est_striped.nvdb",
+                           "est_striped.nvdb.json"};
+    skin_fixture_tmp_remove(names, sizeof names / sizeof names[0]);
+}
+
 static void test_media_modes(void)
 {
     char obj[1024], coef[1024], vdb[1024];
@@ -156,7 +212,7 @@ static void test_media_modes(void)
     snprintf(json, sizeof json, SCENE, LIGHT_DIRECTIONAL, SHAPE_MESH, "homogeneous", "0.35", 512 / d, 3, "chromatic",
              "volume");
     int ok = render_pooled(json, &hom, NULL);
-    snprintf(json, sizeof json, SCENE, LIGHT_DIRECTIONAL, SHAPE_MESH, "voxel", "0.35", 384 / d, 4, "chromatic",
+    snprintf(json, sizeof json, SCENE, LIGHT_DIRECTIONAL, SHAPE_MESH, "voxel", "0.35", 512 / d, 4, "chromatic",
              "volume");
     ok &= render_pooled(json, &voxel, NULL);
     snprintf(json, sizeof json, SCENE, LIGHT_DIRECTIONAL, SHAPE_MESH, "uv", "0.35", 320 / d, 5, "chromatic",
@@ -175,5 +231,6 @@ int main(void)
 {
     SKIN_RUN(test_homogeneous_lights);
     SKIN_RUN(test_media_modes);
+    SKIN_RUN(test_heterogeneous_flights);
     return skin_test_finish();
 }

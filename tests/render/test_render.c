@@ -154,9 +154,12 @@ static void test_determinism_and_crop(void)
             same &= memcmp(skin_film_pixel(one, x, y), skin_film_pixel(part, x, y), sizeof(skin_film_pixel_t)) == 0;
     SKIN_CHECK(same);
     SKIN_CHECK(s1.spp == 3 && s3.spp == 3);
-    skin_film_estimate_t e;
-    skin_film_estimate(one, 20, 12, &e);
-    SKIN_CHECK(e.beauty[0] > 0.0 && e.beauty[0] > e.beauty[2]); /* skin reflects more red than blue */
+    /* Skin reflects more red than blue: over the sphere's middle (16 x 12 px, 3 spp), not
+     * one pixel, whose 3 samples may say either. */
+    double red, red_err, blue, blue_err;
+    skin_fixture_window_mean(one, 12, 6, 28, 18, 0, SKIN_FIXTURE_BEAUTY, &red, &red_err);
+    skin_fixture_window_mean(one, 12, 6, 28, 18, 2, SKIN_FIXTURE_BEAUTY, &blue, &blue_err);
+    SKIN_CHECK(red - blue > 4.0 * sqrt(red_err * red_err + blue_err * blue_err));
     skin_film_destroy(&one);
     skin_film_destroy(&two);
     skin_film_destroy(&part);
