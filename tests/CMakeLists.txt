@@ -185,6 +185,12 @@ if(SKIN_SANITIZE) # an eighth of the samples under the sanitizers (agreement sti
   set_property(TEST test_estimators APPEND PROPERTY ENVIRONMENT "SKIN_ESTIMATOR_TEST_SPP_DIVISOR=8")
 endif()
 
+# Lights, diffuse objects, normal maps, Russian roulette and the hero estimator against closed forms.
+skin_unit_test(test_analytic render/test_analytic.c skin_test_fixtures)
+if(SKIN_SANITIZE) # an eighth of the samples under the sanitizers (agreement still asserted, power not)
+  set_property(TEST test_analytic APPEND PROPERTY ENVIRONMENT "SKIN_ANALYTIC_TEST_SPP_DIVISOR=8")
+endif()
+
 # --- skip policy (begin; keep last: it covers every test above)
 # A test that cannot run (part of) itself here — a tool or data file missing — exits 77 and
 # is reported "Skipped" (tests/harness.h SKIN_SKIP, tests/cli/lib.sh skin_skip); under CI=true
