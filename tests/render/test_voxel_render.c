@@ -2,10 +2,11 @@
  * test_voxel_render.c — voxel mode end to end (SPEC §5.3, §6; the voxel issue's tests).
  *
  * A UV sphere with a constant coefficient texture is voxelized (skin_voxelize_run) and
- * rendered in homogeneous mode with the same fractions and in voxel mode three ways (local
- * majorants, the global majorant, the hero estimator) at 120 spp, every film with its own
- * seed so that the films are independent (fixtures.h); the homogeneous film, cheaper, at
- * twice the spp. Each voxel film equals the homogeneous one:
+ * rendered in homogeneous mode with the same fractions and in voxel mode four ways (local
+ * majorants, the global majorant, the hero estimator, the default chromatic estimator) at
+ * 120 spp, every film with its own seed so that the films are independent (fixtures.h);
+ * the homogeneous film, cheaper, at twice the spp. Each voxel film equals the homogeneous
+ * one:
  *
  *   - pooled: per channel, the mean over the whole frame (the sphere fills it) differs from
  *     the homogeneous film's by at most 4σ, σ = sqrt(err_a² + err_b²) from the films'
@@ -21,7 +22,8 @@
  * channel of all three voxel films — local R/G/B +5.3σ/+6.0σ/+5.0σ, global +7.7σ/+6.6σ/
  * +4.4σ, hero +4.5σ/+6.0σ/+5.5σ (9 of 9 checks) — where without it they sit at -0.9σ to
  * +1.5σ; the block test passed with the injection (0 of 108 block-channels beyond 4σ: a
- * block's σ is 3-4 % of its value).
+ * block's σ is 3-4 % of its value). The chromatic film came later (with the estimator's
+ * per-channel majorants in voxel media); its σ is asserted the same way (0.45-0.61 %).
  *
  * SKIN_VOXEL_TEST_SPP_DIVISOR (an integer >= 1, the sanitizer build's 8) divides every spp:
  * agreement is still asserted, power is not.
@@ -119,7 +121,7 @@ static void test_voxel_matches_homogeneous(void)
         return;
     int spp = 120 / spp_divisor(); /* each voxel film; the homogeneous one (cheaper) gets twice as many */
     char json[4096];
-    skin_render_summary_t s_hom, s_local, s_global, s_hero;
+    skin_render_summary_t s_hom, s_local, s_global, s_hero, s_chromatic;
     snprintf(json, sizeof json, VOXEL_SCENE, "homogeneous", 2 * spp, 1, "local", "spectral");
     skin_film_t *hom = render(json, &s_hom);
     snprintf(json, sizeof json, VOXEL_SCENE, "voxel", spp, 2, "local", "spectral");
@@ -128,14 +130,18 @@ static void test_voxel_matches_homogeneous(void)
     skin_film_t *global = render(json, &s_global);
     snprintf(json, sizeof json, VOXEL_SCENE, "voxel", spp, 4, "local", "hero");
     skin_film_t *hero = render(json, &s_hero);
-    if (hom && local && global && hero) {
-        SKIN_NOTE("%d spp; seconds: homogeneous %.2f, local %.2f, global %.2f, hero %.2f", spp, s_hom.seconds,
-                  s_local.seconds, s_global.seconds, s_hero.seconds);
+    snprintf(json, sizeof json, VOXEL_SCENE, "voxel", spp, 5, "local", "chromatic");
+    skin_film_t *chromatic = render(json, &s_chromatic);
+    if (hom && local && global && hero && chromatic) {
+        SKIN_NOTE("%d spp; seconds: homogeneous %.2f, local %.2f, global %.2f, hero %.2f, chromatic %.2f", spp,
+                  s_hom.seconds, s_local.seconds, s_global.seconds, s_hero.seconds, s_chromatic.seconds);
         check_pooled("voxel (local majorants)", local, hom);
         check_pooled("voxel (global majorant)", global, hom);
         /* The hero estimator's null-collision spectral MIS (integrator.c) is unbiased for
          * heterogeneous media too. */
         check_pooled("voxel (hero)", hero, hom);
+        /* The default estimator: in voxel media, spectral tracking against per-channel majorants. */
+        check_pooled("voxel (chromatic, the default)", chromatic, hom);
         check_blocks("voxel vs homogeneous", local, hom);
         check_blocks("local vs global majorants", local, global);
         check_blocks("voxel hero vs homogeneous", hero, hom);
@@ -150,6 +156,7 @@ static void test_voxel_matches_homogeneous(void)
         SKIN_NOTE("mean pixel variance, voxel spectral / voxel hero: %.2f", mean_variance(local) / mean_variance(hero));
     }
     skin_film_destroy(&hero);
+    skin_film_destroy(&chromatic);
     skin_film_destroy(&hom);
     skin_film_destroy(&local);
     skin_film_destroy(&global);
