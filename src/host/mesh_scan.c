@@ -1,10 +1,12 @@
 /*
  * mesh_scan.c — the first pass over OBJ, OFF and PLY files (see mesh_scan.h).
  *
- * Line by line, no allocation beyond the line buffer: numbers are read with strtod
- * (which, unlike OpenMesh's iostreams, understands "nan" and "inf", so it can tell
- * the user), indices with strtol. OBJ indices are 1-based and may be negative
- * (relative to the vertices listed so far); OFF and PLY indices are 0-based.
+ * Line by line, no allocation beyond the line buffer. OBJ is held to a strict grammar
+ * (the OBJ section says which): only what OpenMesh's reader parses the same way we do
+ * gets through. OFF and PLY numbers are read with strtod (which, unlike OpenMesh's
+ * iostreams, understands "nan" and "inf", so it can tell the user), indices with
+ * strtol. OBJ indices are 1-based and may be negative (relative to the vertices listed
+ * so far); OFF and PLY indices are 0-based.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "host/mesh_scan.h"
@@ -17,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 /* One open file read line by line; `number` is the 1-based line of `text`. */
 typedef struct scan_reader {
@@ -77,87 +80,235 @@ static int scan_all_float(const double *x, int n)
     return 1;
 }
 
-/* Whether the polygon's vertex list names a vertex twice (OpenMesh drops such faces). */
-static int scan_has_repeat(const long *index, int n)
+/* ---------------------------------------------------------------- OBJ
+ *
+ * The grammar, strictly (what skinvdb accepts; OpenMesh's reader is never asked to cope
+ * with anything else, because it does not: a vertex line it cannot parse is dropped
+ * while the next pass still counts it, and a face then sets a texture coordinate on a
+ * vertex that does not exist, a heap overflow inside OpenMesh):
+ *   line      = blank* [statement] blank*            (blank: space or tab; CRLF allowed)
+ *   statement = "#" any*                              comment
+ *             | "v" number{3} | "v" number{6}         position [colour, ignored]
+ *             | "vt" number{2,3} | "vn" number{3}
+ *             | "f" corner*                           v | v/vt | v/vt/vn | v//vn
+ *             | "o" | "g" | "s" | "l" | "usemtl" | "mtllib", any*   (ignored by us)
+ *   number    = [+-] (digit+ ["." digit*] | "." digit+) [(e|E) [+-] digit+], then a blank
+ *               or the end of the line: the numbers libstdc++'s `>> float` reads whole;
+ *               finite in float range (no nan, inf, hex, "0E" or "1,"),
+ *   index     = ["-"] digit+, 1-based, naming one listed before it (negative: relative).
+ * Faces give texture coordinates to all corners or none, and all faces alike. A face that
+ * names a vertex twice is dropped when fewer than three distinct vertices remain (as
+ * OpenMesh does) and refused otherwise (OpenMesh keeps the polygon without the repeat but
+ * deals out its texture coordinates in file order, so they land on the wrong corners).
+ */
+
+static int obj_blank(char c) { return c == ' ' || c == '\t'; }
+
+static const char *obj_skip_blank(const char *s)
 {
-    for (int i = 0; i < n; i++)
-        for (int j = i + 1; j < n; j++)
-            if (index[i] == index[j])
-                return 1;
-    return 0;
+    while (obj_blank(*s))
+        s++;
+    return s;
 }
 
-/* ---------------------------------------------------------------- OBJ */
+static int obj_end(char c) { return c == '\0' || obj_blank(c); }
 
-/* Resolve an OBJ index (1-based, negative = relative) against `count` listed so far; -1 if invalid. */
-static long scan_obj_index(long i, uint32_t count)
+/* One number of the grammar above at s; its end, or NULL when s does not hold one. */
+static const char *obj_number(const char *s, double *out)
 {
-    long r = i > 0 ? i : (long)count + i + 1;
-    return (i == 0 || r < 1 || r > (long)count) ? -1 : r;
+    const char *c = s;
+    if (*c == '+' || *c == '-')
+        c++;
+    int digits = 0;
+    while (isdigit((unsigned char)*c))
+        c++, digits++;
+    if (*c == '.') {
+        c++;
+        while (isdigit((unsigned char)*c))
+            c++, digits++;
+    }
+    if (!digits)
+        return NULL;
+    if (*c == 'e' || *c == 'E') {
+        c++;
+        if (*c == '+' || *c == '-')
+            c++;
+        if (!isdigit((unsigned char)*c))
+            return NULL;
+        while (isdigit((unsigned char)*c))
+            c++;
+    }
+    if (!obj_end(*c))
+        return NULL;
+    char *stop;
+    *out = strtod(s, &stop);
+    return stop == c ? c : NULL;
+}
+
+/* The numbers of a v/vt/vn line: how many (up to max + 1, so a surplus shows), or -1 when a
+ * field is not a number; *bad is the offending field. */
+static int obj_numbers(const char *s, double *out, int max, const char **bad)
+{
+    int n = 0;
+    for (s = obj_skip_blank(s); *s && n <= max; s = obj_skip_blank(s)) {
+        double x;
+        const char *end = obj_number(s, &x);
+        if (!end) { /* "nan", "inf": read, so that the message can say what is wrong with them */
+            char *stop;
+            x = strtod(s, &stop);
+            end = !isfinite(x) && stop != s && obj_end(*stop) ? stop : NULL;
+        }
+        if (!end) {
+            *bad = s;
+            return -1;
+        }
+        if (n < max)
+            out[n] = x;
+        n++;
+        s = end;
+    }
+    return n;
+}
+
+/* The length of the field at s to quote in a message: up to a blank, 24 bytes or the
+ * first byte that is not printable ASCII (a message is one line of text). */
+static int obj_field_length(const char *s)
+{
+    int n = 0;
+    while (!obj_end(s[n]) && n < 24 && isprint((unsigned char)s[n]))
+        n++;
+    return n;
+}
+
+/* An index of the grammar at s, resolved against `count` listed so far (1-based result);
+ * its end, or NULL when malformed; *resolved is 0 when it names nothing listed. */
+static const char *obj_index(const char *s, uint32_t count, long *raw, uint32_t *resolved)
+{
+    const char *c = s + (*s == '-');
+    if (!isdigit((unsigned char)*c))
+        return NULL;
+    errno = 0;
+    char *stop;
+    long i = strtol(s, &stop, 10);
+    while (isdigit((unsigned char)*c))
+        c++;
+    if (stop != c)
+        return NULL;
+    *raw = i;
+    long r = errno ? 0 : i > 0 ? i : (long)count + i + 1;
+    *resolved = (i == 0 || r < 1 || r > (long)count) ? 0 : (uint32_t)r;
+    return c;
 }
 
 typedef struct scan_obj_state {
-    uint32_t vertices, texcoords;
+    uint32_t vertices, texcoords, normals;
     uint32_t faces_with_uv, faces_without_uv;
     unsigned long first_with_uv, first_without_uv; /* line numbers */
-    long *index;                                    /* one polygon's vertex indices */
+    uint32_t *index;                                /* one polygon's vertex indices */
     int index_capacity;
 } scan_obj_state_t;
+
+static skin_result_t obj_corner_error(skin_context_t *ctx, const char *path, const scan_reader_t *r, const char *s)
+{
+    return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                      "%s:%lu: malformed face corner '%.*s' (v, v/vt, v/vt/vn or v//vn with integer indices)", path,
+                      r->number, obj_field_length(s), s);
+}
+
+/* One corner "v[/[vt][/vn]]" at s; its end, or NULL after setting the error. */
+static const char *obj_corner(skin_context_t *ctx, const char *path, const scan_reader_t *r, const char *s,
+                              const scan_obj_state_t *st, uint32_t *vertex, int *with_uv)
+{
+    long raw;
+    uint32_t resolved;
+    const char *c = obj_index(s, st->vertices, &raw, &resolved);
+    if (!c) {
+        obj_corner_error(ctx, path, r, s);
+        return NULL;
+    }
+    if (!resolved) {
+        skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face refers to vertex %ld, but %u vertices precede it", path,
+                   r->number, raw, st->vertices);
+        return NULL;
+    }
+    *vertex = resolved;
+    *with_uv = 0;
+    if (*c == '/' && c[1] != '/') {
+        c = obj_index(c + 1, st->texcoords, &raw, &resolved);
+        if (!c) {
+            obj_corner_error(ctx, path, r, s);
+            return NULL;
+        }
+        if (!resolved) {
+            skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face refers to texture coordinate %ld, but %u precede it",
+                       path, r->number, raw, st->texcoords);
+            return NULL;
+        }
+        *with_uv = 1;
+    }
+    if (*c == '/') {
+        c = obj_index(c + (c[1] == '/' && !*with_uv ? 2 : 1), st->normals, &raw, &resolved);
+        if (!c) {
+            obj_corner_error(ctx, path, r, s);
+            return NULL;
+        }
+        if (!resolved) {
+            skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face refers to normal %ld, but %u precede it", path,
+                       r->number, raw, st->normals);
+            return NULL;
+        }
+    }
+    if (!obj_end(*c)) {
+        obj_corner_error(ctx, path, r, s);
+        return NULL;
+    }
+    return c;
+}
+
+/* How many distinct vertices the polygon names. */
+static int obj_distinct(const uint32_t *index, int n)
+{
+    int distinct = 0;
+    for (int i = 0; i < n; i++) {
+        int seen = 0;
+        for (int j = 0; j < i && !seen; j++)
+            seen = index[j] == index[i];
+        distinct += !seen;
+    }
+    return distinct;
+}
 
 static skin_result_t scan_obj_face(skin_context_t *ctx, const char *path, const scan_reader_t *r, const char *s,
                                    scan_obj_state_t *st, skin_mesh_scan_t *scan)
 {
     int n = 0, with_uv = 0;
-    /* No trailing comments: OpenMesh's reader does not end a face at '#' (it reads "#/2"
-     * as vertex 0, out of range), so neither may this scan. */
-    for (s = scan_skip_space(s); *s; s = scan_skip_space(s)) {
-        char *stop;
-        long v = strtol(s, &stop, 10);
-        if (stop == s)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed face (vertex index expected)", path,
-                              r->number);
-        long vr = scan_obj_index(v, st->vertices);
-        if (vr < 0)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face refers to vertex %ld, but %u vertices precede it",
-                              path, r->number, v, st->vertices);
-        s = stop;
-        /* An index follows its slash at once: strtol would skip the blank of "1/ 3/3" and read
-         * the next corner's vertex as this one's texcoord, where OpenMesh reads none. */
-        if (*s == '/' && s[1] != '/' && !isdigit((unsigned char)s[1]) && s[1] != '-')
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed face corner (v, v/vt, v/vt/vn or v//vn)",
-                              path, r->number);
-        if (*s == '/' && s[1] != '/') {
-            long t = strtol(s + 1, &stop, 10);
-            if (stop == s + 1 || scan_obj_index(t, st->texcoords) < 0)
-                return skin_error(ctx, SKIN_ERR_BAD_INPUT,
-                                  "%s:%lu: face refers to texture coordinate %.*s, but %u precede it", path, r->number,
-                                  (int)(stop == s + 1 ? 1 : stop - (s + 1)), s + 1, st->texcoords);
-            with_uv++;
-            s = stop;
-        }
-        if (*s == '/') { /* "/vn" or "//vn": normals are not used, but must be an index */
-            s += s[1] == '/' ? 2 : 1;
-            if (!isdigit((unsigned char)*s) && *s != '-')
-                return skin_error(ctx, SKIN_ERR_BAD_INPUT,
-                                  "%s:%lu: malformed face corner (v, v/vt, v/vt/vn or v//vn)", path, r->number);
-            strtol(s, &stop, 10);
-            s = stop;
-        }
-        if (*s && !isspace((unsigned char)*s))
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed face corner (v, v/vt, v/vt/vn or v//vn)",
-                              path, r->number);
+    for (s = obj_skip_blank(s); *s; s = obj_skip_blank(s)) {
+        uint32_t v;
+        int uv;
+        s = obj_corner(ctx, path, r, s, st, &v, &uv);
+        if (!s)
+            return SKIN_ERR_BAD_INPUT;
         if (n == st->index_capacity) {
+            if (st->index_capacity > (1 << 24))
+                return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face has too many corners", path, r->number);
             int cap = st->index_capacity ? 2 * st->index_capacity : 16;
-            long *grown = realloc(st->index, (size_t)cap * sizeof *grown);
+            uint32_t *grown = realloc(st->index, (size_t)cap * sizeof *grown);
             if (!grown)
                 return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", path);
             st->index = grown;
             st->index_capacity = cap;
         }
-        st->index[n++] = vr;
+        st->index[n++] = v;
+        with_uv += uv;
     }
     if (with_uv != 0 && with_uv != n)
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face gives texture coordinates to some corners only",
+                          path, r->number);
+    /* n * n is small: a face line with thousands of corners is not a skin mesh either */
+    int distinct = n <= 4096 ? obj_distinct(st->index, n) : n;
+    if (distinct != n && distinct >= 3)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                          "%s:%lu: face names a vertex twice (its texture coordinates would shift to other corners)",
                           path, r->number);
     if (with_uv) {
         if (st->faces_with_uv++ == 0)
@@ -166,40 +317,114 @@ static skin_result_t scan_obj_face(skin_context_t *ctx, const char *path, const 
         st->first_without_uv = r->number;
     }
     scan->face_count++;
-    if (n < 3 || scan_has_repeat(st->index, n))
+    if (distinct < 3)
         scan->dropped_faces++;
     return SKIN_OK;
 }
 
-static skin_result_t scan_obj_line(skin_context_t *ctx, const char *path, const scan_reader_t *r,
-                                   scan_obj_state_t *st, skin_mesh_scan_t *scan)
+/* What one kind of v/vt/vn line holds. */
+typedef struct obj_attribute_kind {
+    const char *what, *expected; /* "vertex", "x y z" */
+    const char *nonfinite;       /* what a NaN or Inf in it is called */
+    int min, max, also;          /* min to max numbers, or `also` (0: no other count) */
+} obj_attribute_kind_t;
+
+static const obj_attribute_kind_t obj_vertex = {"vertex", "x y z, or x y z r g b",
+                                                "has a non-finite position (NaN, Inf or beyond float range)", 3, 3, 6};
+static const obj_attribute_kind_t obj_texcoord = {"texture coordinate", "u v or u v w",
+                                                  "is not a finite number (NaN UV, or beyond float range)", 2, 3, 0};
+static const obj_attribute_kind_t obj_normal = {"normal", "x y z", "is not finite (NaN, Inf or beyond float range)",
+                                                3, 3, 0};
+
+/* A v, vt or vn line: the numbers its kind takes, finite floats. */
+static skin_result_t obj_attribute(skin_context_t *ctx, const char *path, const scan_reader_t *r, const char *s,
+                                   const obj_attribute_kind_t *k, uint32_t *count)
 {
-    const char *s = scan_skip_space(r->text);
-    double x[3];
-    if (s[0] == 'v' && isspace((unsigned char)s[1])) {
-        int n = scan_numbers(s + 1, x, 3, NULL);
-        if (n < 3)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed vertex (x y z expected)", path, r->number);
-        if (!scan_all_float(x, 3))
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT,
-                              "%s:%lu: vertex %u has a non-finite position (NaN, Inf or beyond float range)", path,
-                              r->number, st->vertices + 1);
-        if (++st->vertices == UINT32_MAX)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: too many vertices", path);
-    } else if (s[0] == 'v' && s[1] == 't' && isspace((unsigned char)s[2])) {
-        int n = scan_numbers(s + 2, x, 2, NULL);
-        if (n < 2)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed texture coordinate (u v expected)", path,
-                              r->number);
-        if (!scan_all_float(x, 2))
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: texture coordinate %u is not a finite number (NaN UV)",
-                              path, r->number, st->texcoords + 1);
-        if (++st->texcoords == UINT32_MAX)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: too many texture coordinates", path);
-    } else if (s[0] == 'f' && isspace((unsigned char)s[1])) {
-        return scan_obj_face(ctx, path, r, s + 1, st, scan);
-    }
+    const char *what = k->what, *expected = k->expected;
+    int min = k->min, max = k->max, also = k->also;
+    double x[6];
+    const char *bad = NULL;
+    int n = obj_numbers(s, x, also > max ? also : max, &bad);
+    if (n < 0)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed %s: '%.*s' is not a number (%s expected)",
+                          path, r->number, what, obj_field_length(bad), bad, expected);
+    if (!(n >= min && n <= max) && n != also)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed %s: %d numbers where %s expected", path,
+                          r->number, what, n, expected);
+    if (!scan_all_float(x, n < max ? n : max))
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: %s %u %s", path, r->number, what, *count + 1,
+                          k->nonfinite);
+    if (++*count == UINT32_MAX / 4)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: too many %s lines", path, what);
     return SKIN_OK;
+}
+
+/* mtllib: OpenMesh opens "<folder of the OBJ>/<rest of the line>" and reads it whole, so
+ * that must be a regular file or nothing (not a device, a pipe or a folder). */
+static skin_result_t obj_mtllib(skin_context_t *ctx, const char *path, const scan_reader_t *r, const char *s)
+{
+    s = obj_skip_blank(s);
+    size_t len = strlen(s);
+    while (len && obj_blank(s[len - 1]))
+        len--;
+    const char *slash = strrchr(path, '/');
+    int dir = slash ? (int)(slash - path + 1) : 0;
+    char material[4096];
+    if ((size_t)snprintf(material, sizeof material, "%.*s%s%.*s", dir, path, dir ? "" : "./", (int)len, s) >=
+        sizeof material)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: mtllib name too long", path, r->number);
+    struct stat st;
+    if (stat(material, &st) == 0 && !S_ISREG(st.st_mode))
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: mtllib names %s, which is not a regular file", path,
+                          r->number, material);
+    return SKIN_OK;
+}
+
+static int obj_keyword(const char *s, size_t n, const char *word)
+{
+    return strlen(word) == n && strncmp(s, word, n) == 0;
+}
+
+static skin_result_t scan_obj_line(skin_context_t *ctx, const char *path, scan_reader_t *r, scan_obj_state_t *st,
+                                   skin_mesh_scan_t *scan)
+{
+    /* The line without its end (LF, CRLF) and trailing blanks; only spaces and tabs inside. */
+    char *text = r->text;
+    size_t len = strlen(text);
+    if (len && text[len - 1] == '\n')
+        len--;
+    if (len && text[len - 1] == '\r')
+        len--;
+    while (len && obj_blank(text[len - 1]))
+        len--;
+    text[len] = '\0';
+    for (size_t i = 0; i < len; i++)
+        if (isspace((unsigned char)text[i]) && !obj_blank(text[i]))
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: a line break or form feed inside a line (OBJ fields "
+                              "are separated by spaces or tabs)", path, r->number);
+    const char *s = obj_skip_blank(text);
+    if (!*s || *s == '#')
+        return SKIN_OK;
+    size_t n = 0;
+    while (!obj_end(s[n]))
+        n++;
+    const char *rest = s + n;
+    if (obj_keyword(s, n, "v"))
+        return obj_attribute(ctx, path, r, rest, &obj_vertex, &st->vertices);
+    if (obj_keyword(s, n, "vt"))
+        return obj_attribute(ctx, path, r, rest, &obj_texcoord, &st->texcoords);
+    if (obj_keyword(s, n, "vn"))
+        return obj_attribute(ctx, path, r, rest, &obj_normal, &st->normals);
+    if (obj_keyword(s, n, "f"))
+        return scan_obj_face(ctx, path, r, rest, st, scan);
+    if (obj_keyword(s, n, "mtllib"))
+        return obj_mtllib(ctx, path, r, rest);
+    if (obj_keyword(s, n, "o") || obj_keyword(s, n, "g") || obj_keyword(s, n, "s") || obj_keyword(s, n, "l") ||
+        obj_keyword(s, n, "usemtl"))
+        return SKIN_OK;
+    return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                      "%s:%lu: unsupported OBJ statement '%.*s' (skinvdb reads v, vt, vn, f; o, g, s, l, usemtl and "
+                      "mtllib are skipped)", path, r->number, obj_field_length(s), s);
 }
 
 static skin_result_t scan_obj(skin_context_t *ctx, const char *path, scan_reader_t *r, skin_mesh_scan_t *scan)
@@ -377,17 +602,22 @@ typedef struct scan_ply_header {
     int element_index;        /* elements seen so far */
     int in_vertex, in_face;   /* which element the following properties belong to */
     int face_properties;
+    uint64_t element_count;   /* entries of the element being declared */
+    uint64_t entry_binary;    /* its smallest entry in binary: the scalars and list counts */
+    uint64_t entry_ascii;     /* and in ASCII: one digit and a separator per property */
+    uint64_t body_binary, body_ascii; /* the smallest body the elements so far need */
 } scan_ply_header_t;
 
-/* The PLY scalar type names. */
+/* The size in bytes of a PLY scalar type name; 0 for a name that is none. */
 static int scan_ply_type(const char *s, size_t n)
 {
+    static const int bytes[] = {1, 1, 2, 2, 4, 4, 4, 8, 1, 1, 2, 2, 4, 4, 4, 8};
     static const char *const types[] = {"char",  "uchar", "short", "ushort", "int",    "uint",
                                         "float", "double", "int8", "uint8",  "int16",  "uint16",
                                         "int32", "uint32", "float32", "float64"};
     for (size_t i = 0; i < sizeof types / sizeof types[0]; ++i)
         if (strlen(types[i]) == n && strncmp(s, types[i], n) == 0)
-            return 1;
+            return bytes[i];
     return 0;
 }
 
@@ -441,6 +671,34 @@ static skin_result_t scan_ply_grammar(skin_context_t *ctx, const char *path, con
     return SKIN_OK;
 }
 
+/* Add the element declared last to the smallest body size (counts < 2^30, entries small). */
+static void scan_ply_close_element(scan_ply_header_t *h)
+{
+    h->body_binary += h->element_count * h->entry_binary;
+    h->body_ascii += h->element_count * h->entry_ascii;
+    h->element_count = h->entry_binary = h->entry_ascii = 0;
+}
+
+/* The counts must fit the bytes after the header: OpenMesh reserves memory for what they
+ * claim before it reads a value (a 100-byte file could ask for gigabytes). */
+static skin_result_t scan_ply_body_size(skin_context_t *ctx, const char *path, scan_reader_t *r,
+                                        scan_ply_header_t *h, const skin_mesh_scan_t *scan)
+{
+    scan_ply_close_element(h);
+    long here = ftell(r->file);
+    struct stat st;
+    if (here < 0 || fstat(fileno(r->file), &st) != 0)
+        return skin_error(ctx, SKIN_ERR_IO, "%s: cannot tell its size", path);
+    uint64_t left = st.st_size > here ? (uint64_t)(st.st_size - here) : 0;
+    /* ASCII: the last value may end the file without a separator */
+    uint64_t need = h->ascii ? (h->body_ascii ? h->body_ascii - 1 : 0) : h->body_binary;
+    if (need > left)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                          "%s: PLY header lists %u vertices and %u faces, more than the %llu bytes after it can hold",
+                          path, scan->vertex_count, scan->face_count, (unsigned long long)left);
+    return SKIN_OK;
+}
+
 static skin_result_t scan_ply_header_line(skin_context_t *ctx, const char *path, const scan_reader_t *r,
                                           const char *s, scan_ply_header_t *h, skin_mesh_scan_t *scan)
 {
@@ -458,8 +716,10 @@ static skin_result_t scan_ply_header_line(skin_context_t *ctx, const char *path,
         h->in_vertex = strncmp(name, "vertex", 6) == 0 && isspace((unsigned char)name[6]);
         h->in_face = strncmp(name, "face", 4) == 0 && isspace((unsigned char)name[4]);
         uint32_t n = 0;
-        if ((h->in_vertex || h->in_face) && !scan_count(count, &n))
+        if (!scan_count(count, &n))
             return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed element count", path, r->number);
+        scan_ply_close_element(h);
+        h->element_count = n;
         if (h->in_vertex) {
             scan->vertex_count = n;
             scan->vertices_known = 1;
@@ -471,7 +731,11 @@ static skin_result_t scan_ply_header_line(skin_context_t *ctx, const char *path,
         }
         h->element_index++;
     } else if (strncmp(s, "property", 8) == 0) {
-        int list = strncmp(scan_skip_space(s + 8), "list", 4) == 0;
+        char copy[512], *w[8];
+        int words = scan_ply_words(s, copy, sizeof copy, w);
+        int list = words == 5; /* the grammar allows "property TYPE NAME" and "property list COUNT TYPE NAME" */
+        h->entry_binary += (uint64_t)scan_ply_type(w[list ? 2 : 1], strlen(w[list ? 2 : 1]));
+        h->entry_ascii += 2;
         if (h->in_vertex && h->vertex_scalars >= 0)
             h->vertex_scalars = list ? -1 : h->vertex_scalars + 1;
         if (h->in_face && (++h->face_properties > 1 || !list))
@@ -500,6 +764,9 @@ static skin_result_t scan_ply(skin_context_t *ctx, const char *path, scan_reader
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: PLY header has no end_header", path);
     if (!h.format_seen) /* OpenMesh loops on a header without one */
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: PLY header has no format line", path);
+    skin_result_t sized = scan_ply_body_size(ctx, path, r, &h, scan);
+    if (sized != SKIN_OK)
+        return sized;
     if (!h.ascii || !h.vertex_first || h.vertex_scalars < 3)
         return SKIN_OK; /* binary (or unusual): counted from the header only */
     skin_result_t rc = scan_vertex_lines(ctx, path, r, scan->vertex_count, h.vertex_scalars, 1);

@@ -5,13 +5,18 @@
  * list (or index 0) makes its importer write through an invalid face handle, an ASCII
  * OFF face with a bad index crashes it, and a coordinate it cannot parse ("nan",
  * 1e40) silently drops the vertex (shifting every later index) or zeroes the rest of
- * the file. So ASCII files are read once here: every vertex must hold finite float
- * coordinates, every texture coordinate finite numbers, every face index must name an
- * existing vertex (and, in OBJ, texture coordinate), and an OBJ must give texture
- * coordinates to all faces or to none. The pass also counts what the file lists, so
- * the caller can check that OpenMesh kept all of it. Binary PLY is only counted from
- * its header; binary OFF and other formats pass through (the host checks positions
- * after reading).
+ * the file; a vertex line it cannot parse is dropped while its face pass still counts
+ * it, and a face then writes a texture coordinate past the vertex array (issue 18). So
+ * ASCII files are read once here first. An OBJ must match a strict grammar (mesh_scan.c):
+ * exactly the numbers each of v, vt, vn takes, each a plain decimal that is a finite
+ * float with nothing glued to it, face corners v, v/vt, v/vt/vn or v//vn with indices
+ * naming what precedes them, texture coordinates on all faces or none, no statement
+ * but those and o, g, s, l, usemtl, mtllib (whose file must be a regular one). OFF and
+ * ASCII PLY vertices must hold finite float coordinates and faces existing vertices.
+ * The pass also counts what the file lists, so the caller can check that OpenMesh kept
+ * all of it. Binary PLY is counted from its header, and its counts must fit the bytes
+ * that follow it; binary OFF is refused; other formats pass through (the host checks
+ * positions after reading).
  *
  * Errors name the file and, where there is one, the line: "head.obj:17: ...".
  */
