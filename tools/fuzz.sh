@@ -2,15 +2,21 @@
 # Fuzz the loaders with libFuzzer (clang, AddressSanitizer + UndefinedBehaviorSanitizer).
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 60 s; all targets)
 # Targets: scene (JSON), mesh (OBJ/PLY/OFF), nvdb (NanoVDB grids), image (PNG/EXR/JPEG),
-# lut (.lut tables). Seeds: tests/fuzz/corpus/<target>/ (+ generated NanoVDB grids).
+# lut (.lut tables), exr (coefficient textures, attributes, partial renders), envmap
+# (environment maps), vdb (OpenVDB through the pre-scan), sidecar (.nvdb.json), mlp (MLP
+# weights). Seeds: tests/fuzz/corpus/<target>/ (+ generated NanoVDB grids).
 # New inputs go to build-fuzz/corpus/<target>/; a crash leaves build-fuzz/crash-* and
 # fails the run — fix it and add the input to tests/fuzz/corpus/<target>/ as a regression.
+# After a campaign, keep what it found (a minimal set: libFuzzer's -merge=1):
+#   tools/fuzz.sh merge [TARGET...]   build-fuzz/corpus/<t>/ merged into tests/fuzz/corpus/<t>/
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scene mesh nvdb image lut)
+[ ${#targets[@]} -eq 0 ] && targets=(scene mesh nvdb image lut exr envmap vdb sidecar mlp)
+merge=0
+[ "$seconds" = merge ] && merge=1 && seconds=0
 build=build-fuzz
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DSKIN_SANITIZE=ON -DSKIN_FUZZ=ON >/dev/null
@@ -31,12 +37,37 @@ for t in "${present[@]}"; do
   [ "$t" = nvdb ] && seeds+=("$build/seeds/nvdb")
   maxlen=65536
   [ "$t" = nvdb ] && maxlen=4000000
+  [ "$t" = vdb ] && maxlen=400000 # a voxelize .vdb of four small grids is 300 KB
+  if [ "$merge" = 1 ]; then
+    # Only what adds coverage to the committed corpus (and the generated seeds) joins it, and
+    # only files up to 64 KB: the committed corpus replays in ctest and stays small.
+    echo "== merge $t"
+    work="$build/merge/$t"
+    rm -rf "$work" && mkdir -p "$work"
+    for s in "${seeds[@]}"; do cp "$s"/* "$work"/ 2>/dev/null || true; done
+    ls "$work" >"$build/merge_$t.before"
+    if (cd "$build" && TMPDIR="$PWD" "./tests/fuzz/fuzz_$t" -merge=1 -max_len="$maxlen" -timeout=20 -rss_limit_mb=4096 \
+          "merge/$t" "corpus/$t" 2>"merge_$t.log"); then
+      added=0
+      for f in $(ls "$work" | comm -13 "$build/merge_$t.before" -); do
+        if [ "$(stat -c %s "$work/$f")" -le 65536 ]; then cp "$work/$f" "tests/fuzz/corpus/$t/$f"; added=$((added + 1)); fi
+      done
+      echo "merge $t: $added files added to tests/fuzz/corpus/$t ($(du -sh "tests/fuzz/corpus/$t" | cut -f1))"
+    else
+      echo "merge $t: FAILED — see $build/merge_$t.log" >&2
+      status=1
+    fi
+    continue
+  fi
   # SKIN_FUZZ_RUNS=1 (CI): a fixed number of inputs per target as well as the fixed seed, so
   # that a given tree fuzzes exactly the same inputs every run (a red smoke run is a finding
   # that reproduces, never bad luck); the counts fit in about the seconds given.
   runs=-1
   if [ "${SKIN_FUZZ_RUNS:-0}" = 1 ]; then
-    case "$t" in scene | lut) runs=100000 ;; mesh) runs=20000 ;; nvdb) runs=200 ;; image) runs=100 ;; esac
+    case "$t" in
+      scene | lut) runs=100000 ;; mesh | sidecar | mlp) runs=20000 ;; nvdb) runs=200 ;;
+      image | exr | envmap | vdb) runs=100 ;;
+    esac
   fi
   echo "== fuzz $t: ${seconds}s"
   # a fixed seed (SKIN_FUZZ_SEED, default 1): a given tree fuzzes the same inputs every run

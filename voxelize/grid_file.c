@@ -128,21 +128,27 @@ static skin_result_t sidecar_flatten(skin_context_t *ctx, skin_grid_file_t *desc
     return skin_grid_meta_append(ctx, &desc->meta, &desc->meta_count, key, type, text);
 }
 
-static skin_result_t read_sidecar(skin_context_t *ctx, const char *path, skin_grid_file_t *desc)
+skin_result_t skin_grid_file_read_sidecar(skin_context_t *ctx, const char *sidecar, skin_grid_file_t *desc)
 {
-    char sidecar[4096];
-    if ((size_t)snprintf(sidecar, sizeof sidecar, "%s.json", path) >= sizeof sidecar || !skin_file_readable(sidecar))
-        return SKIN_OK;
     json_error_t err;
     json_t *root = json_load_file(sidecar, 0, &err);
     if (!root || !json_is_object(root)) {
         json_decref(root);
-        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%d: %s", sidecar, err.line, root ? "not an object" : err.text);
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%d: %s", sidecar, root ? 1 : err.line,
+                          root ? "not an object" : err.text);
     }
     snprintf(desc->sidecar, sizeof desc->sidecar, "%s", sidecar);
     skin_result_t rc = sidecar_flatten(ctx, desc, "", root);
     json_decref(root);
     return rc;
+}
+
+static skin_result_t read_sidecar(skin_context_t *ctx, const char *path, skin_grid_file_t *desc)
+{
+    char sidecar[4096];
+    if ((size_t)snprintf(sidecar, sizeof sidecar, "%s.json", path) >= sizeof sidecar || !skin_file_readable(sidecar))
+        return SKIN_OK;
+    return skin_grid_file_read_sidecar(ctx, sidecar, desc);
 }
 
 static skin_result_t describe_nvdb(skin_context_t *ctx, const char *path, skin_grid_file_t *desc)

@@ -80,6 +80,14 @@ skin_grid_format_t skin_grid_file_sniff(const char *path);
  */
 skin_result_t skin_grid_file_describe(skin_context_t *ctx, const char *path, skin_grid_file_t *desc);
 
+/*
+ * Add the keys of the sidecar JSON at `sidecar` (what describe reads beside a .nvdb) to
+ * desc->meta, flattened ("grids.sdf.voxel_mm"), and name it in desc->sidecar. Errors:
+ * SKIN_ERR_BAD_INPUT ("<sidecar>:<line>: <what>": unreadable, not JSON, not an object),
+ * SKIN_ERR_NOMEM. desc is then released by skin_grid_file_destroy as usual.
+ */
+skin_result_t skin_grid_file_read_sidecar(skin_context_t *ctx, const char *sidecar, skin_grid_file_t *desc);
+
 void skin_grid_file_destroy(skin_grid_file_t *desc);
 
 /* Add a key/value to a metadata array (grows it). Errors: SKIN_ERR_NOMEM. */

@@ -1,11 +1,16 @@
 # Fuzz targets (issue 8). Each target_<name>.c defines LLVMFuzzerTestOneInput (fuzz.h).
 # SKIN_FUZZ=ON (clang): libFuzzer binaries fuzz_<name>, run by tools/fuzz.sh.
 # Otherwise: fuzz_<name>_replay binaries that run the target over its seed corpus
-# (tests/fuzz/corpus/<name>/) and every regression input there, as ctest fuzz_replay_<name>.
+# (tests/fuzz/corpus/<name>/) and every regression input there, as ctest fuzz_replay_<name>,
+# and ctest fuzz_cli_<name> gives the same files to the skinvdb binary (cli_corpus.sh).
 function(skin_fuzz_target name)
   if(SKIN_FUZZ)
     add_executable(fuzz_${name} fuzz_${name}.c)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    # Linked as C++: clang's C link leaves out UBSan's C++ runtime (__ubsan_vptr_type_cache),
+    # so the C++ OpenImageIO module, opened with dlopen, failed to load and every image
+    # input was refused before OpenImageIO saw it.
+    set_target_properties(fuzz_${name} PROPERTIES LINKER_LANGUAGE CXX)
   else()
     add_executable(fuzz_${name} fuzz_${name}.c replay.c)
     # The NanoVDB seeds are generated (each grid is >= 270 KB: an upper node's table),
@@ -17,6 +22,11 @@ function(skin_fuzz_target name)
       add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
     endif()
     set_tests_properties(fuzz_replay_${name} PROPERTIES ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/tests/tmp")
+    # The same corpus through the skinvdb binary and the subcommands that read that kind of
+    # file: a clean refusal after a memory error fails here (cli_corpus.sh).
+    add_test(NAME fuzz_cli_${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_corpus.sh $<TARGET_FILE:skinvdb> ${name} $<TARGET_FILE:make_nvdb>)
+    set_tests_properties(fuzz_cli_${name} PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_BINARY_DIR}/tests/tmp")
   endif()
   target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_${name} PRIVATE ${ARGN})
@@ -27,3 +37,10 @@ skin_fuzz_target(nvdb skin_voxel)
 skin_fuzz_target(mesh skin_mesh)
 skin_fuzz_target(image skin_io)
 skin_fuzz_target(lut skin_lut)
+skin_fuzz_target(exr skin_film skin_io)
+skin_fuzz_target(envmap skin_render)
+skin_fuzz_target(vdb skin_voxelize)
+skin_fuzz_target(sidecar skin_voxelize)
+skin_fuzz_target(mlp skin_lut)
+# voxelize/vdb_adapter.h is the voxelize library's own header, found from the source root.
+target_include_directories(fuzz_vdb PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,6 @@
 /* fuzz_image.c — texture loading (OpenImageIO read, sRGB decode, the coefficient-texture
  * checks) on arbitrary bytes as PNG, EXR or JPEG (the first byte picks the extension). */
-#include "fuzz.h"
+#include "fuzz_oiio.h"
 #include "skin/image.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -1,7 +1,8 @@
 /*
  * replay.c — runs a fuzz target over files, for compilers without libFuzzer (fuzz.h).
  *   fuzz_<name>_replay FILE_OR_DIR...
- * Every regular file is fed to LLVMFuzzerTestOneInput once; a crash or sanitizer report
+ * LLVMFuzzerInitialize runs first where the target defines one; then every regular file is
+ * fed to LLVMFuzzerTestOneInput once; a crash or sanitizer report
  * fails the run. Prints "N passed, 0 failed" like the unit tests.
  */
 #define _DEFAULT_SOURCE /* DT_*, mkstemps */
@@ -61,9 +62,15 @@ static int replay_path(const char *path, int *count)
     return rc;
 }
 
+/* Defined by the targets that need a set-up before the first input (fuzz_oiio.h), as libFuzzer
+ * would call it. */
+int LLVMFuzzerInitialize(int *argc, char ***argv) __attribute__((weak));
+
 int main(int argc, char **argv)
 {
     int count = 0, rc = 0;
+    if (LLVMFuzzerInitialize)
+        LLVMFuzzerInitialize(&argc, &argv);
     for (int i = 1; i < argc; ++i)
         if (replay_path(argv[i], &count) != 0)
             rc = 1;
