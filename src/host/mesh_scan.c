@@ -527,12 +527,14 @@ static skin_result_t scan_face_lines(skin_context_t *ctx, const char *path, scan
 
 /* ---------------------------------------------------------------- OFF */
 
+/* A count: a whole token of digits (OpenMesh reads "901.0" as 901 and "9000plyAf" as 9000). */
 static int scan_count(const char *s, uint32_t *out)
 {
     char *stop;
     errno = 0;
-    long long v = strtoll(s, &stop, 10);
-    if (stop == s || errno || v < 0 || v >= (long long)UINT32_MAX / 4)
+    s = scan_skip_space(s);
+    long long v = isdigit((unsigned char)*s) ? strtoll(s, &stop, 10) : -1;
+    if (v < 0 || stop == s || errno || (*stop && !isspace((unsigned char)*stop)) || v >= (long long)UINT32_MAX / 4)
         return 0;
     *out = (uint32_t)v;
     return 1;
@@ -672,11 +674,17 @@ static skin_result_t scan_ply_grammar(skin_context_t *ctx, const char *path, con
 }
 
 /* Add the element declared last to the smallest body size (counts < 2^30, entries small). */
-static void scan_ply_close_element(scan_ply_header_t *h)
+static skin_result_t scan_ply_close_element(skin_context_t *ctx, const char *path, const scan_reader_t *r,
+                                            scan_ply_header_t *h)
 {
+    /* an element without properties takes no bytes, so its count is not bounded by the file */
+    if (h->element_index > 0 && h->entry_ascii == 0)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: PLY element %d has no properties", path, r->number,
+                          h->element_index);
     h->body_binary += h->element_count * h->entry_binary;
     h->body_ascii += h->element_count * h->entry_ascii;
     h->element_count = h->entry_binary = h->entry_ascii = 0;
+    return SKIN_OK;
 }
 
 /* The counts must fit the bytes after the header: OpenMesh reserves memory for what they
@@ -684,7 +692,9 @@ static void scan_ply_close_element(scan_ply_header_t *h)
 static skin_result_t scan_ply_body_size(skin_context_t *ctx, const char *path, scan_reader_t *r,
                                         scan_ply_header_t *h, const skin_mesh_scan_t *scan)
 {
-    scan_ply_close_element(h);
+    skin_result_t rc = scan_ply_close_element(ctx, path, r, h);
+    if (rc != SKIN_OK)
+        return rc;
     long here = ftell(r->file);
     struct stat st;
     if (here < 0 || fstat(fileno(r->file), &st) != 0)
@@ -718,8 +728,13 @@ static skin_result_t scan_ply_header_line(skin_context_t *ctx, const char *path,
         uint32_t n = 0;
         if (!scan_count(count, &n))
             return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: malformed element count", path, r->number);
-        scan_ply_close_element(h);
+        rc = scan_ply_close_element(ctx, path, r, h);
+        if (rc != SKIN_OK)
+            return rc;
         h->element_count = n;
+        if ((h->in_vertex && scan->vertices_known) || (h->in_face && scan->faces_known))
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: a second PLY %s element", path, r->number,
+                              h->in_vertex ? "vertex" : "face");
         if (h->in_vertex) {
             scan->vertex_count = n;
             scan->vertices_known = 1;
