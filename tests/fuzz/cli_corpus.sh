@@ -1,0 +1,137 @@
+#!/usr/bin/env bash
+# The fuzz corpora through the `skinvdb` binary itself (issue 18): every file of
+# tests/fuzz/corpus/<target>/ (and the generated NanoVDB seeds) given to the subcommands
+# that read that kind of file, as a user would. Each run must either succeed (exit 0) or
+# refuse cleanly: exit 2 with exactly one "skinvdb: error: ..." line (other lines only
+# skinvdb's own notes) and nothing on stdout. Any other exit (a crash; in the sanitizer
+# build, an AddressSanitizer or UBSan report, which exits 1; a leak; a hang past 60 s) or a
+# sanitizer line on stderr fails — so a refusal that follows a memory error fails too.
+# Usage: cli_corpus.sh path/to/skinvdb TARGET [path/to/make_nvdb]
+set -u
+BIN="$1"
+TARGET="$2"
+MAKE_NVDB="${3:-}"
+HERE="$(cd "$(dirname "$0")" && pwd)"
+CORPUS="$HERE/corpus/$TARGET"
+. "$HERE/../cli/lib.sh"
+skin_test_init "fuzz_cli_$TARGET" out in good
+OUT="$TMP/out"
+GOOD="$TMP/good"
+
+# run FILE ARGS...: `skinvdb ARGS` (which reads FILE) exits 0, or 2 with one error line.
+run() {
+  local file="$1"; shift
+  timeout 60 "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr" </dev/null
+  local rc=$? why=""
+  local errors; errors=$(grep -c '^skinvdb: error: ' "$TMP/stderr")
+  if grep -qE 'Sanitizer|runtime error:|SUMMARY: ' "$TMP/stderr"; then why="sanitizer report (exit $rc)"
+  elif [ "$rc" -eq 0 ]; then why=""
+  elif [ "$rc" -ne 2 ]; then why="exit $rc"
+  elif [ "$errors" -ne 1 ]; then why="$errors error lines, expected 1"
+  elif grep -qv '^skinvdb: ' "$TMP/stderr"; then why="stray stderr lines"
+  elif [ -s "$TMP/stdout" ]; then why="wrote to stdout on error"
+  fi
+  rm -rf "${OUT:?}"/* 2>/dev/null
+  if [ -z "$why" ]; then ok; return 0; fi
+  bad "$TARGET/$(basename "$file"): skinvdb $*: $why: $(head -c 600 "$TMP/stderr")"
+}
+
+# payload FILE SUFFIX...: FILE without its first byte, which picks the suffix (as the fuzz
+# targets do: byte % number of suffixes), written to $TMP/in/; prints the new path.
+payload() {
+  local file="$1"; shift
+  local suffixes=("$@")
+  local first; first=$(od -An -tu1 -N1 "$file" | tr -d ' ')
+  local suffix="${suffixes[$(( ${first:-0} % ${#suffixes[@]} ))]}"
+  local dst="$TMP/in/$(basename "$file")$suffix"
+  tail -c +2 "$file" >"$dst"
+  echo "$dst"
+}
+
+# scene OBJECT_JSON [LIGHT_JSON]: a minimal 4×4 scene around one object (absolute paths).
+BACKGROUND='{"type": "background", "radiance": [1, 1, 1]}'
+scene() {
+  local light="${2:-$BACKGROUND}"
+  printf '{"camera": {"from": [0.5, 0.5, 4], "to": [0.5, 0.5, 0.5], "resolution": [4, 4]},\n'
+  printf ' "lights": [%s], "integrator": {"spp": 1}, "objects": [%s]}\n' "$light" "$1"
+}
+RENDER=(--spp 1 --crop 0,0,1,1 --threads 1 --no-png -o "$OUT/r.exr")
+
+# ------------------------------------------------------------ good files to pair with
+skin_cube_obj >"$GOOD/cube.obj"
+need_coef() {
+  [ -f "$GOOD/coef.exr" ] && return
+  cp "$HERE/corpus/exr/coef5" "$GOOD/coef.exr"
+}
+need_nvdb() {
+  [ -f "$GOOD/cube.nvdb" ] && return
+  need_coef
+  "$BIN" voxelize --mesh "$GOOD/cube.obj" --coefficients "$GOOD/coef.exr" --voxel-mm 0.5 --dermis-depth-mm 0.5 \
+    -o "$GOOD/cube.vdb" >/dev/null 2>&1 || bad "voxelize of the good cube failed"
+}
+
+files=()
+for f in "$CORPUS"/*; do [ -f "$f" ] && files+=("$f"); done
+if [ "$TARGET" = nvdb ] && [ -n "$MAKE_NVDB" ]; then
+  mkdir -p "$TMP/seeds"
+  "$MAKE_NVDB" "$TMP/seeds" >/dev/null || bad "make_nvdb failed"
+  for f in "$TMP/seeds"/*; do [ -f "$f" ] && files+=("$f"); done
+fi
+[ ${#files[@]} -gt 0 ] || bad "no corpus files in $CORPUS"
+
+for f in "${files[@]}"; do
+  case "$TARGET" in
+    scene)
+      run "$f" render "$f" "${RENDER[@]}" ;;
+    mesh)
+      m=$(payload "$f" .obj .ply .off)
+      scene "{\"type\": \"skin\", \"mesh\": \"$m\"}" >"$TMP/scene.json"
+      run "$f" render "$TMP/scene.json" "${RENDER[@]}"
+      need_coef
+      run "$f" voxelize --mesh "$m" --coefficients "$GOOD/coef.exr" --voxel-mm 0.5 --dermis-depth-mm 0.5 \
+        -o "$OUT/v.vdb" ;;
+    nvdb)
+      run "$f" info "$f"
+      cp "$f" "$TMP/in/grid.nvdb"
+      scene "{\"type\": \"skin\", \"mesh\": \"$GOOD/cube.obj\", \"mode\": \"voxel\", \"volume\": \"$TMP/in/grid.nvdb\"}" \
+        >"$TMP/scene.json"
+      run "$f" render "$TMP/scene.json" "${RENDER[@]}" ;;
+    image)
+      i=$(payload "$f" .png .exr .jpg)
+      run "$f" info "$i"
+      run "$f" edit "$i" --tan 2 -o "$OUT/e.exr" ;;
+    exr)
+      cp "$f" "$TMP/in/coef.exr"
+      run "$f" info "$TMP/in/coef.exr"
+      run "$f" edit "$TMP/in/coef.exr" --tan 2 -o "$OUT/e.exr"
+      run "$f" merge "$TMP/in/coef.exr" "$TMP/in/coef.exr" -o "$OUT/m.exr" ;;
+    envmap)
+      e=$(payload "$f" .exr .hdr .png)
+      scene "{\"type\": \"diffuse\", \"box\": {\"min\": [0, 0, 0], \"max\": [1, 1, 1]}, \"albedo\": [0.5, 0.5, 0.5]}" \
+        "{\"type\": \"environment\", \"file\": \"$e\"}" >"$TMP/scene.json"
+      run "$f" render "$TMP/scene.json" "${RENDER[@]}" ;;
+    lut)
+      run "$f" lut info "$f"
+      run "$f" info "$f" ;;
+    vdb)
+      cp "$f" "$TMP/in/grids.vdb"
+      run "$f" info "$TMP/in/grids.vdb"
+      run "$f" edit "$TMP/in/grids.vdb" --tan 2 -o "$OUT/e.vdb" ;;
+    sidecar)
+      need_nvdb
+      cp "$GOOD/cube.nvdb" "$TMP/in/grids.nvdb"
+      cp "$f" "$TMP/in/grids.nvdb.json"
+      run "$f" info "$TMP/in/grids.nvdb" ;;
+    mlp)
+      if [ ! -f "$GOOD/small.lut" ]; then
+        "$BIN" lut build --melanin-bins 3 --blend-bins 2 --hemoglobin-bins 3 --paths 2000 -o "$GOOD/small.lut" \
+          >/dev/null 2>&1 || bad "lut build of a small table failed"
+        oiiotool --pattern constant:color=0.7,0.5,0.4 2x2 3 -d uint8 -o "$GOOD/albedo.png" || bad "oiiotool failed"
+      fi
+      run "$f" lut invert --lut "$GOOD/small.lut" --method mlp --mlp "$f" "$GOOD/albedo.png" -o "$OUT/c.exr" ;;
+    *)
+      bad "unknown target $TARGET"; break ;;
+  esac
+done
+
+skin_summary
