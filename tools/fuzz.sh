@@ -29,6 +29,7 @@ mkdir -p "$build/seeds/nvdb"
 "$build/tests/make_nvdb" "$build/seeds/nvdb"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:halt_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0" # library leaks, each explained there
 status=0
 for t in "${present[@]}"; do
   corpus="$build/corpus/$t"

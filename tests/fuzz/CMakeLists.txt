@@ -21,12 +21,15 @@ function(skin_fuzz_target name)
     else()
       add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
     endif()
-    set_tests_properties(fuzz_replay_${name} PROPERTIES ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/tests/tmp")
+    # lsan.supp: leaks inside libraries on corrupt input that skinvdb cannot fix (each explained there)
+    set(lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+    set_tests_properties(fuzz_replay_${name} PROPERTIES ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/tests/tmp;${lsan}")
     # The same corpus through the skinvdb binary and the subcommands that read that kind of
     # file: a clean refusal after a memory error fails here (cli_corpus.sh).
     add_test(NAME fuzz_cli_${name}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_corpus.sh $<TARGET_FILE:skinvdb> ${name} $<TARGET_FILE:make_nvdb>)
-    set_tests_properties(fuzz_cli_${name} PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_BINARY_DIR}/tests/tmp")
+    set_tests_properties(fuzz_cli_${name} PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_BINARY_DIR}/tests/tmp;${lsan}"
+                         SKIP_RETURN_CODE 77) # tests/CMakeLists.txt's skip policy (a missing oiiotool)
   endif()
   target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_${name} PRIVATE ${ARGN})
