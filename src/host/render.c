@@ -520,6 +520,10 @@ skin_result_t skin_render_run(skin_context_t *ctx, skin_render_t *r, skin_film_t
     summary->build_seconds = r->build_seconds;
     summary->folded_triangles = r->folded;
     int tiles = skin_film_tile_count(film);
+    /* No more threads than tiles: a pass ends at a barrier, where a thread without a tile
+     * only spins (a one-tile 16 x 16 frame cost 9x the CPU on two threads). The image is
+     * the same for any thread count. */
+    int threads = r->threads < tiles ? r->threads : (tiles > 0 ? tiles : 1);
     skin_render_stats_t *per_thread = calloc((size_t)r->threads, sizeof *per_thread);
     if (!per_thread)
         return skin_error(ctx, SKIN_ERR_NOMEM, "render: out of memory");
@@ -537,7 +541,7 @@ skin_result_t skin_render_run(skin_context_t *ctx, skin_render_t *r, skin_film_t
             break;
         }
         int skipped = 0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(r->threads) reduction(+ : skipped)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : skipped)
         for (int t = 0; t < tiles; ++t) {
             /* An interrupt mid-pass leaves this pass's remaining tiles out: their pixels keep
              * one sample fewer, which their per-pixel counts record. */

@@ -79,7 +79,7 @@ skin_refuse() {
   local errors; errors=$(grep -c '^skinvdb: error: ' "$TMP/stderr")
   # Progress lines of stages that ran past a second ("load: done in 1.2s", "render: 40% (...)")
   # come before an error on a loaded machine; they are not part of the message.
-  local lines; lines=$(grep -cvE '^[a-z][a-z -]*: (done in [0-9.]+s|[0-9]+% \()' "$TMP/stderr")
+  local lines; lines=$(grep -cvE '^[a-z][a-z :-]*: (done in [0-9.]+s|[0-9]+% \()' "$TMP/stderr")
   if [ "$rc" -ne "$code" ]; then why="exit $rc, expected $code ($(head -c 400 "$TMP/stderr"))"
   elif [ "$notes" -eq 0 ] && [ "$lines" -ne 1 ]; then
     why="$(wc -l <"$TMP/stderr") stderr lines, expected 1: $(head -c 600 "$TMP/stderr")"
