@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The fuzz corpora through the `skinvdb` binary itself (issue 18): every file of
+# The fuzz corpora through the `skinvdb` binary itself (issue 18): the files of
 # tests/fuzz/corpus/<target>/ (and the generated NanoVDB seeds) given to the subcommands
-# that read that kind of file, as a user would. Each run must either succeed (exit 0) or
+# that read that kind of file, as a user would (all of them; for images see below). Each run must either succeed (exit 0) or
 # refuse cleanly: exit 2 with exactly one "skinvdb: error: ..." line (other lines only
 # skinvdb's own notes and progress, which a loaded machine shows after a second) and nothing
 # on stdout. Any other exit (a crash; in the sanitizer
@@ -71,8 +71,20 @@ need_nvdb() {
     -o "$GOOD/cube.vdb" >/dev/null 2>&1 || bad "voxelize of the good cube failed"
 }
 
+# Every file, except that the image kinds (each run pays OpenImageIO's 0.25 s start-up, about
+# 1 s under the sanitizers) give the binary their named seeds and regress_* inputs and at
+# most 16 of the merged campaign finds (every k-th, by name) — fuzz_replay_<target> reads all
+# of them in-process. SKIN_FUZZ_CLI_ALL=1: every file of every kind.
 files=()
-for f in "$CORPUS"/*; do [ -f "$f" ] && files+=("$f"); done
+found=()
+for f in "$CORPUS"/*; do
+  [ -f "$f" ] || continue
+  if [[ "$(basename "$f")" =~ ^[0-9a-f]{40}$ ]]; then found+=("$f"); else files+=("$f"); fi
+done
+stride=1
+case "$TARGET" in image | exr | envmap) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 15) / 16 )) ;; esac
+[ "$stride" -ge 1 ] || stride=1
+for ((j = 0; j < ${#found[@]}; j += stride)); do files+=("${found[$j]}"); done
 if [ "$TARGET" = nvdb ] && [ -n "$MAKE_NVDB" ]; then
   mkdir -p "$TMP/seeds"
   "$MAKE_NVDB" "$TMP/seeds" >/dev/null || bad "make_nvdb failed"
