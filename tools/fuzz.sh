@@ -67,7 +67,7 @@ for t in "${present[@]}"; do
   if [ "${SKIN_FUZZ_RUNS:-0}" = 1 ]; then
     case "$t" in
       scene | lut) runs=100000 ;; mesh | sidecar | mlp) runs=20000 ;; nvdb) runs=200 ;;
-      image | exr | envmap | vdb) runs=100 ;;
+      image | vdb) runs=100 ;; exr | envmap) runs=30 ;; # OpenImageIO: 0.1-0.3 s an input
     esac
   fi
   echo "== fuzz $t: ${seconds}s"

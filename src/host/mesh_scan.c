@@ -491,27 +491,49 @@ static skin_result_t scan_vertex_lines(skin_context_t *ctx, const char *path, sc
     return SKIN_OK;
 }
 
-/* `count` polygon lines "n i0 ... i(n-1) [more]" with 0-based indices below `vertices`. */
+/* One whole token of digits at s (after blanks): its value, or -1 (a sign, a glued
+ * character or no digits). *end is after it. */
+static long scan_face_token(const char *s, const char **end)
+{
+    s = scan_skip_space(s);
+    const char *c = s;
+    while (isdigit((unsigned char)*c))
+        c++;
+    *end = c;
+    if (c == s || c - s > 9 || (*c && !isspace((unsigned char)*c)))
+        return -1;
+    return strtol(s, NULL, 10);
+}
+
+/*
+ * `count` polygon lines "n i0 ... i(n-1)" with 0-based indices below `vertices`, each a
+ * whole token of digits, and nothing else on the line: OpenMesh reads faces as a stream of
+ * numbers, so "1-3" is index 1 and then a face of -3 (4 billion) vertices, and a face
+ * colour after the indices is read as the next face's vertex count.
+ */
 static skin_result_t scan_face_lines(skin_context_t *ctx, const char *path, scan_reader_t *r, uint32_t count,
                                      uint32_t vertices, skin_mesh_scan_t *scan)
 {
     long index[64]; /* repeats are looked for among a polygon's first 64 vertices */
     for (uint32_t i = 0; i < count; i++) {
-        const char *s = scan_next_content(r);
-        char *stop;
+        const char *s = scan_next_content(r), *stop;
         if (!s)
             return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: ends after %u of its %u faces", path, i, count);
-        long n = strtol(s, &stop, 10);
-        if (stop == s || n < 0)
-            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face %u is malformed", path, r->number, i);
+        long n = scan_face_token(s, &stop);
+        if (n < 0)
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face %u is malformed (a vertex count expected)", path,
+                              r->number, i);
         int repeat = 0;
         for (long k = 0; k < n; k++) {
             s = stop;
-            long v = strtol(s, &stop, 10);
-            if (stop == s)
+            if (!*scan_skip_space(s))
                 return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face %u lists fewer than %ld vertices", path,
                                   r->number, i, n);
-            if (v < 0 || v >= (long)vertices)
+            long v = scan_face_token(s, &stop);
+            if (v < 0)
+                return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face %u has a malformed vertex index", path,
+                                  r->number, i);
+            if (v >= (long)vertices)
                 return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: face %u refers to vertex %ld of %u", path,
                                   r->number, i, v, vertices);
             for (long j = 0; j < k && j < 64; j++)
@@ -519,6 +541,10 @@ static skin_result_t scan_face_lines(skin_context_t *ctx, const char *path, scan
             if (k < 64)
                 index[k] = v;
         }
+        if (*scan_skip_space(stop))
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                              "%s:%lu: face %u has more than its %ld vertex indices on its line (no face colours)",
+                              path, r->number, i, n);
         if (n < 3 || repeat)
             scan->dropped_faces++;
     }
@@ -749,6 +775,10 @@ static skin_result_t scan_ply_header_line(skin_context_t *ctx, const char *path,
         char copy[512], *w[8];
         int words = scan_ply_words(s, copy, sizeof copy, w);
         int list = words == 5; /* the grammar allows "property TYPE NAME" and "property list COUNT TYPE NAME" */
+        /* OpenMesh sizes a list by its count before reading it: 4 billion entries from a 32-bit count */
+        if (list && scan_ply_type(w[2], strlen(w[2])) > 2)
+            return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s:%lu: PLY list counts wider than 16 bits are not read (use "
+                              "uchar or ushort)", path, r->number);
         h->entry_binary += (uint64_t)scan_ply_type(w[list ? 2 : 1], strlen(w[list ? 2 : 1]));
         h->entry_ascii += 2;
         if (h->in_vertex && h->vertex_scalars >= 0)
@@ -782,8 +812,14 @@ static skin_result_t scan_ply(skin_context_t *ctx, const char *path, scan_reader
     skin_result_t sized = scan_ply_body_size(ctx, path, r, &h, scan);
     if (sized != SKIN_OK)
         return sized;
-    if (!h.ascii || !h.vertex_first || h.vertex_scalars < 3)
-        return SKIN_OK; /* binary (or unusual): counted from the header only */
+    if (!h.ascii)
+        return SKIN_OK; /* binary: counted from the header only (list counts are at most 16 bits) */
+    /* ASCII is a stream of numbers to OpenMesh: every value must be checked here, which this
+     * scan does for the layout every exporter writes */
+    if (!h.vertex_first || h.vertex_scalars < 3 || !h.face_simple || h.element_index != 2)
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT,
+                          "%s: ASCII PLY is read as a vertex element of scalars (x, y, z, ...) then a face element "
+                          "holding only its index list (use binary PLY or OBJ for other layouts)", path);
     skin_result_t rc = scan_vertex_lines(ctx, path, r, scan->vertex_count, h.vertex_scalars, 1);
     if (rc == SKIN_OK && h.face_simple) {
         rc = scan_face_lines(ctx, path, r, scan->face_count, scan->vertex_count, scan);
