@@ -619,6 +619,19 @@ file; the next descriptor starts at the end offset). Anything out of bounds is r
 line naming the file. */
 namespace {
 
+/* OpenVDB sizes its buffers by the sizes a file states (a blosc chunk of 290 TB in a 300 KB
+ * file, found by fuzz_vdb) before reading them. A bad_alloc while reading a file under 1 GiB
+ * is such a size, so bad input (exit 2); past that it may be a real shortage. */
+skin_result_t vdb_read_bad_alloc(skin_context_t *ctx, const char *path)
+{
+    std::ifstream probe(path, std::ios::binary | std::ios::ate);
+    const std::streamoff size = probe ? std::streamoff(probe.tellg()) : 0;
+    if (size >= 0 && size < (std::streamoff(1) << 30))
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: corrupt: a size inside it asks for more memory than there is",
+                          path);
+    return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", path);
+}
+
 struct vdb_scan {
     std::FILE *f;
     uint64_t size, pos;
@@ -755,7 +768,7 @@ extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path
         return SKIN_OK;
     } catch (const std::bad_alloc &) {
         delete set;
-        return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", path);
+        return vdb_read_bad_alloc(ctx, path);
     } catch (const std::exception &e) {
         delete set;
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: not a readable OpenVDB file (%s)", path,
@@ -904,7 +917,15 @@ skin_result_t describe_file(skin_context_t *ctx, const char *path, skin_grid_fil
         }
         return rc;
     }
-    SKIN_VDB_CATCH(ctx, SKIN_ERR_BAD_INPUT, path)
+    catch (const std::bad_alloc &) {
+        return vdb_read_bad_alloc(ctx, path);
+    }
+    catch (const std::exception &e) {
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %s", path, e.what());
+    }
+    catch (...) {
+        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: unknown OpenVDB error", path);
+    }
 }
 
 } // namespace
