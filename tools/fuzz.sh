@@ -70,12 +70,9 @@ for t in "${present[@]}"; do
       image | vdb) runs=100 ;; exr | envmap) runs=30 ;; # OpenImageIO: 0.1-0.3 s an input
     esac
   fi
-  # OpenVDB allocates what a size in the file says: let that fail as in release (bad_alloc → exit 2)
-  asan="$ASAN_OPTIONS"
-  [ "$t" = vdb ] && asan="$ASAN_OPTIONS:allocator_may_return_null=1"
   echo "== fuzz $t: ${seconds}s"
   # a fixed seed (SKIN_FUZZ_SEED, default 1): a given tree fuzzes the same inputs every run
-  if ! (cd "$build" && ASAN_OPTIONS="$asan" TMPDIR="$PWD" "./tests/fuzz/fuzz_$t" -seed="${SKIN_FUZZ_SEED:-1}" -runs="$runs" -max_total_time="$seconds" -max_len="$maxlen" \
+  if ! (cd "$build" && TMPDIR="$PWD" "./tests/fuzz/fuzz_$t" -seed="${SKIN_FUZZ_SEED:-1}" -runs="$runs" -max_total_time="$seconds" -max_len="$maxlen" \
         -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 "corpus/$t" "${seeds[@]/#/../}" 2>"fuzz_$t.log"); then
     echo "fuzz $t: FAILED — see $build/fuzz_$t.log and $build/crash-*" >&2
     tail -40 "$build/fuzz_$t.log" >&2

@@ -23,9 +23,6 @@ function(skin_fuzz_target name)
     endif()
     # lsan.supp: leaks inside libraries on corrupt input that skinvdb cannot fix (each explained there)
     set(lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
-    if(name STREQUAL "vdb") # OpenVDB news a size from the file: fail as release does (bad_alloc, exit 2)
-      string(APPEND lsan ";ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:allocator_may_return_null=1")
-    endif()
     set_tests_properties(fuzz_replay_${name} PROPERTIES ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/tests/tmp;${lsan}")
     # The same corpus through the skinvdb binary and the subcommands that read that kind of
     # file: a clean refusal after a memory error fails here (cli_corpus.sh).
