@@ -73,8 +73,8 @@ need_nvdb() {
 
 # Every file, except that the image kinds (each run pays OpenImageIO's 0.25 s start-up, about
 # 1 s under the sanitizers) give the binary their named seeds and regress_* inputs and at
-# most 16 of the merged campaign finds (every k-th, by name) — fuzz_replay_<target> reads all
-# of them in-process. SKIN_FUZZ_CLI_ALL=1: every file of every kind.
+# most 16 of the merged campaign finds (every k-th, by name), and meshes (800 finds) at most
+# 48 — fuzz_replay_<target> reads all of them in-process. SKIN_FUZZ_CLI_ALL=1: every file.
 files=()
 found=()
 for f in "$CORPUS"/*; do
@@ -82,7 +82,10 @@ for f in "$CORPUS"/*; do
   if [[ "$(basename "$f")" =~ ^[0-9a-f]{40}$ ]]; then found+=("$f"); else files+=("$f"); fi
 done
 stride=1
-case "$TARGET" in image | exr | envmap) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 15) / 16 )) ;; esac
+case "$TARGET" in
+  image | exr | envmap) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 15) / 16 )) ;;
+  mesh) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 47) / 48 )) ;; # 800 finds, two runs each
+esac
 [ "$stride" -ge 1 ] || stride=1
 for ((j = 0; j < ${#found[@]}; j += stride)); do files+=("${found[$j]}"); done
 if [ "$TARGET" = nvdb ] && [ -n "$MAKE_NVDB" ]; then
