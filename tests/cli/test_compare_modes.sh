@@ -176,10 +176,15 @@ for s in d["convergence"]:
     p = s["points"]
     print("  convergence %s: %s" % (s["mode"], ", ".join("%d spp %.4f" % (q["spp"], q["relative_mse"]) for q in p)),
           file=sys.stderr)
+    # Each series is against one finite-spp reference of voxel mode, so its relative MSE
+    # levels off at the reference's own noise plus the modes' voxel-size difference (up to
+    # 1.5 %, above): it must fall by a tenth per doubling while far above that floor (below
+    # 8 spp), and never rise beyond the noise after (measured under ASan: homogeneous 0.0872
+    # at 32 spp, 0.0831 at 64).
     for a, b in zip(p, p[1:]):
-        if b["spp"] >= 2 * a["spp"]:
+        if b["spp"] >= 2 * a["spp"] and a["spp"] < 8:
             assert b["relative_mse"] <= 0.9 * a["relative_mse"], (s["mode"], a, b)
-        else:  # a chunk cut short by the time budget: no rise beyond the noise
+        else:  # at the floor, or a chunk cut short by the time budget
             assert b["relative_mse"] <= 1.1 * a["relative_mse"], (s["mode"], a, b)
     assert p[-1]["relative_mse"] <= 0.5 * p[0]["relative_mse"], (s["mode"], p)
 PY
