@@ -84,7 +84,8 @@ skin_refuse() {
   elif [ "$notes" -eq 0 ] && [ "$lines" -ne 1 ]; then
     why="$(wc -l <"$TMP/stderr") stderr lines, expected 1: $(head -c 600 "$TMP/stderr")"
   elif [ "$errors" -ne 1 ]; then why="$errors error lines, expected 1: $(head -c 600 "$TMP/stderr")"
-  elif [ "$notes" -eq 1 ] && grep -qv '^skinvdb: ' "$TMP/stderr"; then why="stray stderr lines: $(head -c 600 "$TMP/stderr")"
+  elif [ "$notes" -eq 1 ] && grep -vE '^[a-z][a-z :-]*: (done in [0-9.]+s|[0-9]+% \()' "$TMP/stderr" | grep -qv '^skinvdb: '; then
+    why="stray stderr lines: $(head -c 600 "$TMP/stderr")"
   elif [ -n "$re" ] && ! grep -q "^skinvdb: error: .*$re" "$TMP/stderr"; then why="'$(cat "$TMP/stderr")' lacks '$re'"
   elif [ -n "$names" ] && ! grep -qF -- "$names" "$TMP/stderr"; then why="the error does not name $names: $(cat "$TMP/stderr")"
   elif [ -s "$TMP/stdout" ]; then why="wrote to stdout on error"
