@@ -772,6 +772,16 @@ static void volume_nee(const skin_kernel_data_t *kd, const path_state_t *path, c
     add_light(path, 0, contribution, out);
 }
 
+/* A channel drawn with probability weight[c] / total (total > 0), never one of weight 0. */
+static int pick_channel(const float weight[3], float total, skin_rng_t *rng)
+{
+    float u = skin_rng_uniform(rng) * total;
+    int c = u < weight[0] ? 0 : (u < weight[0] + weight[1] ? 1 : 2);
+    if (!(weight[c] > 0.0f))
+        c = weight[2] > 0.0f ? 2 : (weight[1] > 0.0f ? 1 : 0);
+    return c;
+}
+
 /*
  * The chromatic estimator's flight in a homogeneous layer (Cycles' random walk; Chiang et
  * al. 2016): a channel c is picked with probability P_c proportional to throughput_c ×
@@ -803,10 +813,7 @@ static int chromatic_flight(const skin_kernel_data_t *kd, const skin_medium_t *m
         if (!(total > 0.0f))
             return 0;
     }
-    float u = skin_rng_uniform(rng) * total;
-    int c = u < weight[0] ? 0 : (u < weight[0] + weight[1] ? 1 : 2);
-    if (!(weight[c] > 0.0f))
-        c = weight[2] > 0.0f ? 2 : (weight[1] > 0.0f ? 1 : 0);
+    int c = pick_channel(weight, total, rng);
     /* Guided flights (scatter_direction) draw from sigma_t stretched along their direction,
      * and the mixture is over {classic, guided} x channels. */
     float f = path->guide_fraction, r = path->guide_ratio, stretch = path->guide_stretch;
@@ -869,10 +876,7 @@ static int chromatic_flight_null(const skin_medium_t *medium, const skin_trackin
     }
     if (!(total > 0.0f))
         return 0;
-    float u = skin_rng_uniform(rng) * total;
-    int c = u < weight[0] ? 0 : (u < weight[0] + weight[1] ? 1 : 2);
-    if (!(weight[c] > 0.0f))
-        c = weight[2] > 0.0f ? 2 : (weight[1] > 0.0f ? 1 : 0);
+    int c = pick_channel(weight, total, rng);
     skin_tracking_walker_t w;
     skin_tracking_point_t pt;
     skin_tracking_walker_init(&w, medium, ray, SKIN_TRACKING_RATE_CHANNEL, c);
