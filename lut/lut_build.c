@@ -34,12 +34,17 @@ skin_lut_build_params_t skin_lut_build_params_default(void)
 {
     skin_lut_build_params_t p;
     memset(&p, 0, sizeof p);
-    const int bins[SKIN_LUT_AXES] = {101, 11, 101};
+    /* Melanin and hemoglobin on sqrt spacing: Rd changes fastest near 0 (about as the
+     * square root of the absorption), where linear nodes leave one interval across
+     * Ch 0-0.01. Blend enters the absorption linearly and stays linear. This layout keeps
+     * trilinear Rd within twice the table's standard error of the slab over typical skin
+     * (tests/lut/test_lut_spacing.c); the paper's linear 101 x 11 x 101 misses by 30x. */
+    const int bins[SKIN_LUT_AXES] = {81, 13, 81};
     for (int a = 0; a < SKIN_LUT_AXES; ++a) {
         p.axis[a].bins = bins[a];
         p.axis[a].lo = 0.0;
         p.axis[a].hi = 1.0;
-        p.axis[a].spacing = SKIN_LUT_SPACING_LINEAR;
+        p.axis[a].spacing = a == SKIN_LUT_BLEND ? SKIN_LUT_SPACING_LINEAR : SKIN_LUT_SPACING_SQRT;
     }
     p.settings.thickness_mm = SKIN_BIO_DEFAULT_THICKNESS_MM;
     p.settings.ior = 1.4;

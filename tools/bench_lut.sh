@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# LUT benchmark (issue 7): build the paper's default table (101 x 11 x 101 = 112,211
-# entries, 2^18 walks per channel) and print its build time, walks/s and standard
+# LUT benchmark (issue 7): build the default table (81 x 13 x 81 = 85,293 entries, sqrt
+# spacing on Cm and Ch, 2^18 walks per channel) and print its build time, walks/s and standard
 # error, next to what direct slab runs per entry would take (one `skinvdb slab` run
 # with the same walks per channel, timed here, times the entry count).
 #   tools/bench_lut.sh [threads]     (default 2; the target is minutes on 2 cores)

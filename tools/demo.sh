@@ -19,10 +19,10 @@ $BIN bio --melanin 0.02 --blend 0.5 --hemoglobin 0.025 --json > out/bio.json
 echo "== slab: diffuse reflectance of that skin (MCML-style two-layer slab)"
 $BIN slab --melanin 0.02 --blend 0.5 --hemoglobin 0.025 --paths 200000 --json > out/slab.json
 
-echo "== lut build: the paper's 101 x 11 x 101 table of slab reflectance (white Monte Carlo)"
-# Reused when a table from this version is already there (delete out/skin.lut to rebuild).
+echo "== lut build: the default 81 x 13 x 81 table of slab reflectance (white Monte Carlo, sqrt spacing on Cm and Ch)"
+# Reused when a default table from this version is already there (delete out/skin.lut to rebuild).
 if [ -f out/skin.lut ] && $BIN lut info out/skin.lut --json 2>/dev/null |
-    python3 -c "import json, sys; d = json.load(sys.stdin); sys.exit(0 if d['version'] == '$($BIN --version | cut -d' ' -f2)' else 1)"; then
+    python3 -c "import json, sys; d = json.load(sys.stdin); sys.exit(0 if d['version'] == '$($BIN --version | cut -d' ' -f2)' and d['entries'] == 85293 and d['axes']['melanin']['spacing'] == 'sqrt' else 1)"; then
   echo "out/skin.lut: reused"
 else
   $BIN lut build -o out/skin.lut

@@ -5,7 +5,8 @@
  * slab.h — epidermis t over a semi-infinite dermis, the rough dielectric interface, light
  * along the normal, first-surface specular excluded — for the optics that bio.h gives to
  * (melanin Cm, blend βm, hemoglobin Ch) at the table's fixed oxygenation and g. The
- * paper's table is 101 × 11 × 101 = 112,211 entries at t = 0.1 mm.
+ * paper's table is 101 × 11 × 101 = 112,211 linear entries at t = 0.1 mm; the default
+ * here is 81 × 13 × 81 = 85,293 with sqrt spacing on Cm and Ch (skin_lut_build_params_default).
  *
  * Axes. Axis a (SKIN_LUT_MELANIN, _BLEND, _HEMOGLOBIN) has `bins` >= 2 nodes over
  * [lo, hi] ⊆ [0, 1]: node k sits at lo + (hi - lo) s(k / (bins - 1)) with s(x) = x
@@ -102,8 +103,10 @@ typedef struct skin_lut_build_params {
     int threads;                  /* <= 0: all cores */
 } skin_lut_build_params_t;
 
-/* The paper's table: 101 × 11 × 101 linear nodes over [0, 1]; t 0.1 mm, ior 1.4,
- * roughness 0.35, Beckmann, g 0, oxygenation 0.75, 2^18 paths per channel, seed 1. */
+/* The default table: 81 (Cm, sqrt spacing) × 13 (βm, linear) × 81 (Ch, sqrt) nodes over
+ * [0, 1] — trilinear Rd within twice the table's stderr of the slab over Cm 0-0.5, βm 0-1,
+ * Ch 0-0.3 (the paper's 101 × 11 × 101 linear nodes are 30x off near Ch = 0); t 0.1 mm,
+ * ior 1.4, roughness 0.35, Beckmann, g 0, oxygenation 0.75, 2^18 paths per channel, seed 1. */
 skin_lut_build_params_t skin_lut_build_params_default(void);
 
 /* Check every parameter; the message names the option ("--melanin-bins: ..."). */

@@ -127,7 +127,7 @@ static skin_result_t parse_bins(skin_cli_t *cli, const char *option, long long v
 static int run_build(skin_cli_t *cli, int argc, char **argv)
 {
     skin_lut_build_params_t p = skin_lut_build_params_default();
-    const char *output = NULL, *spacing = "linear", *distribution = "beckmann";
+    const char *output = NULL, *spacing = NULL, *distribution = "beckmann";
     const char *range[SKIN_LUT_AXES] = {NULL, NULL, NULL};
     long long bins[SKIN_LUT_AXES], paths = (long long)p.settings.paths, seed = (long long)p.settings.seed;
     long long threads = 0;
@@ -161,7 +161,7 @@ static int run_build(skin_cli_t *cli, int argc, char **argv)
         if (r == SKIN_OK && range[a])
             r = parse_range(cli, range_option[a], range[a], &p.axis[a]);
     }
-    if (r == SKIN_OK) {
+    if (r == SKIN_OK && spacing) {
         if (strcmp(spacing, "linear") == 0 || strcmp(spacing, "sqrt") == 0)
             for (int a = 0; a < SKIN_LUT_AXES; ++a)
                 p.axis[a].spacing = strcmp(spacing, "sqrt") == 0 ? SKIN_LUT_SPACING_SQRT : SKIN_LUT_SPACING_LINEAR;
@@ -267,17 +267,22 @@ const skin_command_t skin_cmd_lut = {
     "Rd (R 700, G 546.1, B 435.8 nm, linear) of the two-layer skin slab that `skinvdb slab`\n"
     "simulates: epidermis t over a semi-infinite dermis, the rough dielectric surface,\n"
     "light along the normal, first-surface specular excluded (SPEC §7), with each value's\n"
-    "Monte Carlo standard error. The paper's table is 101 x 11 x 101 = 112,211 entries.\n"
+    "Monte Carlo standard error. The default table is 81 x 13 x 81 = 85,293 entries, sqrt\n"
+    "spacing on Cm and Ch: its trilinear Rd is within twice its standard error of a direct\n"
+    "slab run over Cm 0-0.5, Bm 0-1, Ch 0-0.3. The paper's 101 x 11 x 101 linear table\n"
+    "(--melanin-bins 101 --blend-bins 11 --hemoglobin-bins 101 --spacing linear) is 30x\n"
+    "off near Ch = 0, where Rd changes fastest.\n"
     "\n"
     "lut build: white Monte Carlo. Scattering depends on the channel only, so one set of\n"
     "walks per channel, traced with the smallest absorption of the table, serves every\n"
     "entry: each walk's path lengths in the two layers reweight it to any absorption.\n"
     "axes\n"
-    "  --melanin-bins N        nodes along Cm (default 101)\n"
-    "  --blend-bins N          nodes along Bm, the eumelanin share (default 11)\n"
-    "  --hemoglobin-bins N     nodes along Ch (default 101); 2..4096 per axis\n"
+    "  --melanin-bins N        nodes along Cm (default 81)\n"
+    "  --blend-bins N          nodes along Bm, the eumelanin share (default 13)\n"
+    "  --hemoglobin-bins N     nodes along Ch (default 81); 2..4096 per axis\n"
     "  --melanin-range lo,hi   (default 0,1); likewise --blend-range, --hemoglobin-range\n"
-    "  --spacing S             linear (default) or sqrt (nodes dense near lo, every axis)\n"
+    "  --spacing S             linear or sqrt (nodes dense near lo) on every axis; default:\n"
+    "                          sqrt on Cm and Ch, linear on Bm\n"
     "slab\n"
     "  --thickness-mm T        epidermis thickness (default 0.1)\n"
     "  --ior N                 refractive index of the skin, [1, 4] (default 1.4)\n"

@@ -240,7 +240,9 @@ static void test_validation(void)
     }
     skin_lut_build_params_t ok = skin_lut_build_params_default();
     SKIN_CHECK(skin_lut_build_validate(&ctx, &ok) == SKIN_OK);
-    SKIN_CHECK(ok.axis[0].bins * ok.axis[1].bins * ok.axis[2].bins == 112211 && ok.settings.paths == (1u << 18));
+    SKIN_CHECK(ok.axis[0].bins * ok.axis[1].bins * ok.axis[2].bins == 85293 && ok.settings.paths == (1u << 18));
+    SKIN_CHECK(ok.axis[0].spacing == SKIN_LUT_SPACING_SQRT && ok.axis[1].spacing == SKIN_LUT_SPACING_LINEAR &&
+               ok.axis[2].spacing == SKIN_LUT_SPACING_SQRT);
 }
 
 /* ---------------------------------------------------------------- files */
