@@ -12,9 +12,14 @@
  * brighter than any skin the slab model reflects (R 0.79 against the table's 0.63), so
  * taken as it is 95 % of it lies outside the table's gamut. The albedo is therefore
  * multiplied by a scale k first: given, or (auto) the k in [0.2, 2] that minimises the mean
- * CIEDE2000 residual of the inversion over a fixed sample of texels (golden-section search
- * on log k; k = 1 is kept when it is within 2 % of the best). The scale is stated on
- * stderr by the callers and recorded in the output.
+ * CIEDE2000 residual of the inversion over a fixed sample of texels, found by a
+ * golden-section search on log k. Inside the gamut that residual is flat (every scale
+ * that keeps the colours in gamut fits them to ~1e-4), so the minimiser alone is
+ * arbitrary: an albedo made by `lut forward` came back at 1.02-1.06. The scale taken is
+ * the one nearest 1 (in log k, by bisection between 1 and the minimiser) whose mean
+ * residual is within AUTO_SCALE_SLACK ΔE00 of the least: the smallest exposure change that
+ * brings the albedo into the table's gamut, and 1 for an albedo already in it. The scale
+ * is stated on stderr by the callers and recorded in the output.
  */
 #include "skin/lut_invert.h"
 
@@ -26,6 +31,8 @@
 
 #define AUTO_SCALE_SAMPLES 4096
 #define AUTO_SCALE_STEPS 18
+#define AUTO_SCALE_SLACK 0.02 /* ΔE00 of mean residual: "as good as the best" */
+#define AUTO_SCALE_BISECTIONS 14
 
 static const char *base_name(const char *path)
 {
@@ -114,9 +121,22 @@ static skin_result_t auto_scale(skin_context_t *ctx, const skin_lut_t *lut, cons
             fb = sample_residual(ctx, lut, p, sample, count, exp(b), scaled, coef, res);
         }
     }
-    double best = fa < fb ? exp(a) : exp(b), f_best = fa < fb ? fa : fb;
+    double log_best = fa < fb ? a : b, f_best = fa < fb ? fa : fb;
     double f_one = sample_residual(ctx, lut, p, sample, count, 1.0, scaled, coef, res);
-    *scale = f_one <= 1.02 * f_best ? 1.0 : best;
+    f_best = f_one < f_best ? f_one : f_best;
+    /* the scale nearest 1 that fits as well: t ∈ [0, 1] along log k = t log_best */
+    double t_good = 1.0, t_bad = 0.0;
+    if (f_one <= f_best + AUTO_SCALE_SLACK)
+        t_good = 0.0;
+    for (int step = 0; step < AUTO_SCALE_BISECTIONS && t_good > 0.0; ++step) {
+        double t = 0.5 * (t_good + t_bad);
+        if (sample_residual(ctx, lut, p, sample, count, exp(t * log_best), scaled, coef, res) <=
+            f_best + AUTO_SCALE_SLACK)
+            t_good = t;
+        else
+            t_bad = t;
+    }
+    *scale = t_good == 0.0 ? 1.0 : exp(t_good * log_best);
     free(buf);
     return SKIN_OK;
 }

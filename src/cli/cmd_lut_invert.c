@@ -43,8 +43,8 @@ const char skin_cmd_lut_invert_usage[] =
     "out_of_gamut, mean/max residual, seconds, albedo_scale.\n"
     "--albedo-scale auto|F: a scanned albedo's exposure is arbitrary (the bundled head's is\n"
     "brighter than any skin the slab reflects), so it is multiplied by F first; auto (the\n"
-    "default) picks the F in [0.2, 2] that fits the table best (F = 1 unless that is\n"
-    "clearly worse) and says so on stderr.\n";
+    "default) takes the F in [0.2, 2] nearest 1 whose mean dE00 is within 0.02 of the best\n"
+    "fit (1 for an albedo already in gamut, such as one made by lut forward) and says so.\n";
 
 const char skin_cmd_lut_forward_usage[] =
     "usage: skinvdb lut forward --lut skin.lut coef.exr -o albedo.(png|exr) [--json]\n"

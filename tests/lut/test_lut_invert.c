@@ -13,6 +13,8 @@
  *     hemoglobin is barely identifiable from colour at all, by any method;
  *   - round trip on the bundled head's real albedo (downsampled): invert → forward has
  *     mean CIEDE2000 < 1 over the in-gamut texels;
+ *   - the auto albedo scale gives an albedo made by forward back at 1 (±0.5 %), and one
+ *     made 1.6x too bright below 0.9;
  *   - a pure green texel is out of gamut: counted, finite, in range;
  *   - bit-identical output for 1 and 2 threads; the guided filter keeps constants and
  *     edges; NaN texels are rejected with a message naming the texel.
@@ -258,6 +260,49 @@ static void test_head_round_trip(void)
     free_table(&lut, real);
 }
 
+/* An albedo made by `lut forward` from the same table is in its gamut: the auto exposure
+ * (albedo_scale 0) must give it back at scale 1 (±0.5 %). The flat in-gamut residual once
+ * let the minimiser pick 1.02-1.06. */
+static void test_auto_scale(void)
+{
+    skin_lut_t lut;
+    int real;
+    if (!SKIN_CHECK(load_table(&lut, 41, 11, 41, &real)))
+        return;
+    skin_context_t ctx = {0};
+    size_t n = (size_t)MAP * MAP;
+    float *truth = malloc(3 * n * sizeof *truth);
+    skin_image_t albedo = {0}, coef = {0};
+    synthetic_truth(truth, 0);
+    char path[4096];
+    const char *dir = getenv("SKIN_TEST_TMP");
+    snprintf(path, sizeof path, "%s/auto_scale_albedo.exr", dir && *dir ? dir : "/tmp");
+    SKIN_CHECK(skin_image_create(&ctx, &albedo, MAP, MAP, 3, NULL) == SKIN_OK);
+    SKIN_CHECK(skin_lut_forward_image(&ctx, &lut, MAP, MAP, truth, albedo.pixels) == SKIN_OK);
+    SKIN_CHECK(skin_image_write_exr(&ctx, &albedo, path, NULL) == SKIN_OK);
+    skin_lut_invert_params_t p = skin_lut_invert_params_default();
+    p.albedo_scale = 0.0;
+    skin_lut_invert_stats_t st;
+    if (SKIN_CHECK(skin_lut_invert_albedo(&ctx, &lut, "test.lut", &p, path, &coef, NULL, &st) == SKIN_OK)) {
+        SKIN_NOTE("auto albedo scale of a forward-made albedo: %.5f", st.albedo_scale);
+        SKIN_CHECK_NEAR(st.albedo_scale, 1.0, 0.005);
+    }
+    skin_image_destroy(&coef);
+    /* Too bright by 1.6: the scale brings it back toward the gamut (below 1). */
+    for (size_t i = 0; i < 3 * n; ++i)
+        albedo.pixels[i] *= 1.6f;
+    SKIN_CHECK(skin_image_write_exr(&ctx, &albedo, path, NULL) == SKIN_OK);
+    if (SKIN_CHECK(skin_lut_invert_albedo(&ctx, &lut, "test.lut", &p, path, &coef, NULL, &st) == SKIN_OK)) {
+        SKIN_NOTE("auto albedo scale of that albedo x 1.6: %.5f (mean ΔE00 %.3f)", st.albedo_scale, st.mean_residual);
+        SKIN_CHECK(st.albedo_scale < 0.9 && st.albedo_scale > 1.0 / 1.6 - 0.01);
+    }
+    remove(path);
+    skin_image_destroy(&coef);
+    skin_image_destroy(&albedo);
+    free(truth);
+    free_table(&lut, real);
+}
+
 static void test_out_of_gamut(void)
 {
     skin_lut_t lut;
@@ -370,6 +415,7 @@ int main(void)
     SKIN_RUN(test_synthetic_fast);
     SKIN_RUN(test_synthetic_nearest);
     SKIN_RUN(test_head_round_trip);
+    SKIN_RUN(test_auto_scale);
     SKIN_RUN(test_out_of_gamut);
     SKIN_RUN(test_threads_and_bad_input);
     SKIN_RUN(test_guided_filter);
