@@ -192,6 +192,14 @@ if(SKIN_SANITIZE) # an eighth of the samples under the sanitizers (agreement sti
   set_property(TEST test_analytic APPEND PROPERTY ENVIRONMENT "SKIN_ANALYTIC_TEST_SPP_DIVISOR=8")
 endif()
 
+# tools/blender_import_vdb.py in Debian's Blender: grids, placement, a Cycles still, bad input.
+# Release only: under the sanitizers it would add Blender's run time and watch only voxelize.
+if(NOT SKIN_SANITIZE)
+  add_test(NAME cli_blender COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_blender.sh $<TARGET_FILE:skinvdb>)
+  set_tests_properties(cli_blender PROPERTIES LABELS blender
+    ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;SKIN_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+endif()
+
 # --- skip policy (begin; keep last: it covers every test above)
 # A test that cannot run (part of) itself here — a tool or data file missing — exits 77 and
 # is reported "Skipped" (tests/harness.h SKIN_SKIP, tests/cli/lib.sh skin_skip); under CI=true

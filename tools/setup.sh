@@ -22,6 +22,9 @@ packages=(
   # grid inspection, used by tests (vdb_print) and handy for users
   libopenvdb-tools libnanovdb-tools
   fonts-dejavu-core  # the face tools/figures.sh labels its sheets with (oiiotool --text)
+  # the Blender test (tests/cli/test_blender.sh: tools/blender_import_vdb.py in Debian's 3.4)
+  # and the Cycles comparisons; 55 MB to download beside the packages above, 267 MB installed
+  blender
 )
 
 missing=()

@@ -240,6 +240,9 @@ const skin_command_t skin_cmd_voxelize = {
     "of the ink channels, negative ink, ink without its depth attributes, a voxel size whose\n"
     "estimate exceeds --max-memory-gb.\n"
     "\n"
+    "In Blender: blender -b --python tools/blender_import_vdb.py -- head.vdb [--render out.png]\n"
+    "(a Volume object in metres, scaled by the sidecar's unit_mm; README: Blender).\n"
+    "\n"
     "example: skinvdb voxelize --mesh scenes/head/head.obj --coefficients coef.exr --unit-mm 48 -o head.vdb\n",
     run_voxelize,
 };
