@@ -1,9 +1,9 @@
 """blender_import_vdb.py — a `skinvdb voxelize` result in Blender (Debian's 3.4, headless or not).
 
   blender -b --factory-startup --python-exit-code 1 --python tools/blender_import_vdb.py -- \\
-      head.vdb [--unit-mm U] [--thickness-mm T] [--render out.png] [--res N] [--spp N]
-      [--threads N] [--json] [--save head.blend]
-      [--skin --lut skin.lut [--skinvdb BIN] [--camera F:T:FOV] [--env MAP.exr]]
+      head.vdb [--unit-mm U] [--render out.png] [--res N] [--spp N]
+      [--seed S] [--threads N] [--json] [--save head.blend] [--density D]
+      [--skin --lut skin.lut] [--skinvdb BIN] [--camera F:T:FOV] [--env MAP.exr] [--show-background]
 
 Imports head.vdb as a Volume object with every grid the file holds (sdf, melanin, blend,
 hemoglobin, and thickness, oxygenation, ink_r/g/b when voxelize wrote them). The Blender
@@ -11,7 +11,7 @@ scene is in metres (Blender's default: 1 Blender unit = 1 m); the object is scal
 unit_mm / 1000 (unit_mm, the millimetres per scene unit, from the head.nvdb.json sidecar
 voxelize writes beside the .vdb, or --unit-mm) and turned from skinvdb's +y-up frame into
 Blender's +z-up one as Blender's OBJ importer turns the mesh (forward -Z, up Y), so the mesh
-imported with `--scale unit_mm / 1000` lands on it. Cycles and Blender's Volume to Mesh
+imported at the scale unit_mm / 1000 lands on it. Cycles and Blender's Volume to Mesh
 put a grid's voxel at the cell [i, i + 1] x voxel size, half a voxel off OpenVDB's (and
 skinvdb's) voxel centres at i x voxel size; the object is moved back by half an sdf voxel,
 so the skin surface (sdf = 0) renders where the mesh is. The hemoglobin grid's coarser
@@ -23,12 +23,14 @@ default 2) wherever sdf < 0, its colour from the melanin grid (light at 0, dark 
 sees no medium deeper; the preview shows the surface and the melanin, not skin's optics.
 
 --render FILE.png renders a still with Cycles (CPU, --res squared, default 256, --spp,
-default 16; transparent film, a uniform white sky, a camera framing the object from the
-front, +z of skinvdb's frame, or --camera). --json prints one line of JSON on stdout (among Blender's
-own lines): file, object, grids, unit_mm, voxel_mm, the object's world matrix, Blender's
-bounding box of it in world coordinates (metres; Blender bounds whole grid nodes, so it
-is coarse) and surface_bounds, the world bounding box of the sdf = 0 surface as Blender
-renders it (Volume to Mesh of the sdf grid). --save writes the scene as a .blend.
+default 16, --seed, --threads, default 2; a transparent film, or the sky with
+--show-background; a uniform white sky, or --env; a camera framing the surface from the
+front, +z of skinvdb's frame, or --camera). --json prints one line of JSON on stdout
+(among Blender's own lines): file, object, grids, unit_mm, voxel_mm, the object's world
+matrix, Blender's bounding box of it in world coordinates (metres; Blender bounds whole
+grid nodes, so it is coarse), surface_bounds, the world bounding box of the sdf = 0
+surface as Blender renders it (Volume to Mesh of the sdf grid), and with --skin
+mesh_bounds, the mesh's. --save writes the scene as a .blend.
 
 --skin (SPEC's model as close as Cycles allows, for putting both renderers side by side):
 instead of the volume, the mesh the sidecar names, with the Principled BSDF's random-walk
@@ -81,7 +83,6 @@ def parse(argv):
     p = Parser(prog="blender_import_vdb.py", add_help=False)
     p.add_argument("vdb")
     p.add_argument("--unit-mm", type=float)
-    p.add_argument("--thickness-mm", type=float)
     p.add_argument("--density", type=float, default=2.0)
     p.add_argument("--render")
     p.add_argument("--res", type=int, default=256)
@@ -95,8 +96,9 @@ def parse(argv):
     p.add_argument("--skinvdb")
     p.add_argument("--camera")
     p.add_argument("--env")
+    p.add_argument("--show-background", action="store_true")
     a = p.parse_args(argv[argv.index("--") + 1:] if "--" in argv else [])
-    for name in ("unit_mm", "thickness_mm", "density"):
+    for name in ("unit_mm", "density"):
         v = getattr(a, name)
         if v is not None and not (0.0 < v < 1e6):
             fail("--%s: %g is not in (0, 1e6)" % (name.replace("_", "-"), v))
@@ -339,14 +341,17 @@ def main():
         print(json.dumps({"file": a.vdb, "object": name, "grids": grids, "unit_mm": unit_mm,
                           "voxel_mm": voxel * unit_mm, "blender_units": "m",
                           "matrix_world": [list(r) for r in obj.matrix_world], "bounds": bounds,
-                          "surface_bounds": surface}), flush=True)
+                          "surface_bounds": surface,
+                          "mesh_bounds": world_bounds([shown.matrix_world @ v.co for v in shown.data.vertices])
+                          if a.skin else None}), flush=True)
     if a.render:
         if a.camera:
             cycles_skin.add_camera(scene, a.camera, scale)
         else:
             frame_camera(scene, *(surface or bounds))
         cycles_skin.set_world(scene, 1.0, a.env)
-        cycles_skin.cycles_settings(scene, a.spp, a.seed, a.res, a.threads, os.path.abspath(a.render), "PNG")
+        cycles_skin.cycles_settings(scene, a.spp, a.seed, a.res, a.threads, os.path.abspath(a.render), "PNG",
+                                    transparent=not a.show_background)
         bpy.ops.render.render(write_still=True)
         print("blender_import_vdb: rendered %s (%s, %d spp, %dx%d)" % (a.render, shown.name, a.spp, a.res, a.res),
               flush=True)
