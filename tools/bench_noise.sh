@@ -83,6 +83,7 @@ prepare_head() {
   [ "$head_ready" = 1 ] && return
   if [ ! -f out/head.nvdb ] || [ ! -f out/head_coef.exr ]; then
     echo "== the head's grids and coefficient texture (as tools/demo.sh makes them)"
+    mkdir -p out
     [ -f out/skin.lut ] || "$BIN" lut build -o out/skin.lut
     "$BIN" lut invert --lut out/skin.lut scenes/head/albedo.jpg -o out/head_coef.exr
     "$BIN" voxelize --mesh scenes/head/head.obj --coefficients out/head_coef.exr --unit-mm 48 -o out/head.vdb
