@@ -5,7 +5,7 @@
  * A file is one or more segments; a segment is a 16-byte header ("NanoVDB0" magic,
  * version, grid count, codec), one 176-byte metadata record plus a NUL-terminated name
  * per grid, then the grid blobs back to back at unaligned offsets. Each blob is copied
- * into 32-byte aligned memory, which is what PNanoVDB.h reads.
+ * into 32-byte aligned memory, which is what PNanoVDB.h reads (a large one in huge pages).
  *
  * PNanoVDB does no validation and the kernel reads these grids without bounds checks, so
  * a file is accepted only if: every segment header has the magic, major version 32, at

@@ -13,7 +13,7 @@
  * level contiguously), each slot reached at most once. Its cost is one pass over the
  * blob; nothing is recursive.
  */
-#define _POSIX_C_SOURCE 200809L /* fileno, fstat */
+#define _DEFAULT_SOURCE /* fileno, fstat, posix_memalign, madvise (MADV_HUGEPAGE) */
 #include "skin/nvdb_load.h"
 
 #include <errno.h>
@@ -21,6 +21,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 
 #define PNANOVDB_C
@@ -29,6 +30,7 @@
 #define NVDB_HEADER_BYTES 16u
 #define NVDB_RECORD_BYTES 176u
 #define NVDB_ALIGN 32u
+#define NVDB_HUGE_PAGE (2u << 20) /* bytes of a transparent huge page (x86-64, arm64 4K) */
 #define NVDB_MAX_GRIDS 4096
 #define NVDB_CHECKSUM_EMPTY 0xFFFFFFFFu
 
@@ -507,6 +509,23 @@ static skin_result_t segment_record(skin_context_t *ctx, nvdb_source_t *src, ski
     return SKIN_OK;
 }
 
+/* Memory for a blob: 32-byte aligned, and a large one in transparent huge pages where the
+ * kernel offers them (madvise mode): the renderer reads the grids at random, and with
+ * 4 KiB pages a head's 200 MiB of grids miss the TLB on most lookups; its copy from the
+ * file also takes 512 times fewer page faults. free() releases either. */
+static void *blob_alloc(uint64_t size)
+{
+    if (size < NVDB_HUGE_PAGE)
+        return aligned_alloc(NVDB_ALIGN, (size_t)size);
+    void *p = NULL;
+    if (posix_memalign(&p, NVDB_HUGE_PAGE, (size_t)size) != 0)
+        return NULL;
+#ifdef MADV_HUGEPAGE /* Linux */
+    madvise(p, (size_t)(size / NVDB_HUGE_PAGE * NVDB_HUGE_PAGE), MADV_HUGEPAGE); /* advice: failure is harmless */
+#endif
+    return p;
+}
+
 /* A grid's blob: fits in what is left, goes into aligned memory, passes validation. */
 static skin_result_t segment_blob(skin_context_t *ctx, nvdb_source_t *src, skin_nvdb_float_grid_t *grid,
                                   const nvdb_record_t *r)
@@ -515,7 +534,7 @@ static skin_result_t segment_blob(skin_context_t *ctx, nvdb_source_t *src, skin_
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: grid '%s' declares %llu bytes but only %llu remain in the file",
                           src->name, grid->name, (unsigned long long)r->grid_size,
                           (unsigned long long)source_left(src));
-    uint32_t *data = r->grid_size ? aligned_alloc(NVDB_ALIGN, (size_t)r->grid_size) : NULL;
+    uint32_t *data = r->grid_size ? blob_alloc(r->grid_size) : NULL;
     if (!data)
         return skin_error(ctx, SKIN_ERR_NOMEM, "%s: grid '%s': cannot allocate %llu bytes", src->name, grid->name,
                           (unsigned long long)r->grid_size);

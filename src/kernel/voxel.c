@@ -95,11 +95,31 @@ static float skin_voxel_trilinear(const skin_voxel_grid_t *g, skin_voxel_accesso
     pnanovdb_readaccessor_t acc;
     skin_voxel_accessor_load(g, cache, &acc);
     float yz[2][2];
-    for (int dz = 0; dz < 2; dz++) {
-        for (int dy = 0; dy < 2; dy++) {
-            float v0 = skin_voxel_read(buf, &acc, i0[0], i0[1] + dy, i0[2] + dz);
-            float v1 = skin_voxel_read(buf, &acc, i0[0] + 1, i0[1] + dy, i0[2] + dz);
-            yz[dz][dy] = skin_voxel_lerp(v0, v1, w[0]);
+    pnanovdb_coord_t ijk;
+    ijk.x = i0[0];
+    ijk.y = i0[1];
+    ijk.z = i0[2];
+    pnanovdb_uint32_t level;
+    pnanovdb_address_t first = pnanovdb_readaccessor_get_value_address_and_level(PNANOVDB_GRID_TYPE_FLOAT, buf, &acc,
+                                                                                 &ijk, &level);
+    if (level == 0u && (i0[0] & 7) != 7 && (i0[1] & 7) != 7 && (i0[2] & 7) != 7) {
+        /* All eight corners in the leaf the first one is in (7 times in 10): its value table
+         * is x-major, 512 floats, so the corners lie at fixed offsets from the first. */
+        for (int dz = 0; dz < 2; dz++) {
+            for (int dy = 0; dy < 2; dy++) {
+                uint32_t off = 4u * (uint32_t)(dy * 8 + dz);
+                float v0 = pnanovdb_read_float(buf, pnanovdb_address_offset(first, off));
+                float v1 = pnanovdb_read_float(buf, pnanovdb_address_offset(first, off + 4u * 64u));
+                yz[dz][dy] = skin_voxel_lerp(v0, v1, w[0]);
+            }
+        }
+    } else {
+        for (int dz = 0; dz < 2; dz++) {
+            for (int dy = 0; dy < 2; dy++) {
+                float v0 = skin_voxel_read(buf, &acc, i0[0], i0[1] + dy, i0[2] + dz);
+                float v1 = skin_voxel_read(buf, &acc, i0[0] + 1, i0[1] + dy, i0[2] + dz);
+                yz[dz][dy] = skin_voxel_lerp(v0, v1, w[0]);
+            }
         }
     }
     skin_voxel_accessor_store(&acc, cache);
