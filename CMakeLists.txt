@@ -84,19 +84,13 @@ target_link_libraries(skin_host PUBLIC m)
 
 # skin_kernel: what runs per sample (phase, interface BSDF, media, tracking). No I/O.
 add_library(skin_kernel STATIC
-  # --- kernel: phase + interface (begin)
   src/kernel/phase.c
   src/kernel/guide.c
   src/kernel/microfacet.c
   src/kernel/microfacet_albedo.c
-  # --- kernel: phase + interface (end)
-  # --- kernel: medium + tracking (begin)
   src/kernel/medium.c
   src/kernel/tracking.c
-  # --- kernel: medium + tracking (end)
-  # --- kernel: lights (begin)
   src/kernel/light.c
-  # --- kernel: lights (end)
 )
 target_include_directories(skin_kernel PUBLIC include PRIVATE src)
 target_link_libraries(skin_kernel PUBLIC m)
@@ -123,7 +117,6 @@ target_compile_definitions(skin_io PRIVATE SKIN_OIIO_MODULE_PATH="$<TARGET_FILE:
 target_link_libraries(skin_io PUBLIC skin_host ${CMAKE_DL_LIBS} Threads::Threads PRIVATE OpenEXR::OpenEXRCore ZLIB::ZLIB)
 add_dependencies(skin_io skinvdb_oiio)
 
-# --- mesh (begin)
 # skin_mesh: skin meshes (OpenMesh adapter for OBJ/PLY/OFF), welding, checks, inner offset.
 add_library(skin_mesh STATIC
   src/host/mesh.c
@@ -133,63 +126,50 @@ add_library(skin_mesh STATIC
 )
 target_include_directories(skin_mesh PUBLIC include PRIVATE src)
 target_link_libraries(skin_mesh PUBLIC skin_host PRIVATE OpenMeshCore)
-# --- mesh (end)
 
 # skin_lut: the slab simulator (and later the LUT, inversion, regressor).
 add_library(skin_lut STATIC
   lut/slab.c
   lut/lut_axis.c
-  # --- lut invert (begin)
   lut/lut_eval.c
   lut/lut_invert.c
   lut/guided_filter.c
   lut/colour.c
   lut/mlp.c
   lut/lut_albedo.c
-  # --- lut invert (end)
 
-  # --- lut: build + file (begin)
   lut/lut_walk.c
   lut/lut_reweight.c
   lut/lut_build.c
   lut/lut_file.c
-  # --- lut: build + file (end)
 )
 target_include_directories(skin_lut PUBLIC include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skin_lut PUBLIC skin_io skin_kernel skin_host PRIVATE OpenMP::OpenMP_C)
-# --- lut: build + file (begin)
 # The reweighting kernel's branch-free exponential vectorises only without trapping math.
 set_source_files_properties(lut/lut_reweight.c PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
-# --- lut: build + file (end)
 
 # skin_scene: scene.json → a validated scene description (jansson).
 add_library(skin_scene STATIC
-  # --- scene (begin)
   src/host/scene_load.c
   src/host/scene_read.c
-  # --- scene (end)
 )
 target_include_directories(skin_scene PUBLIC include)
 target_link_libraries(skin_scene PUBLIC skin_host PRIVATE PkgConfig::JANSSON)
 
 # skin_film: pixel accumulation, AOVs, EXR/PNG output of renders, merging partial renders.
 add_library(skin_film STATIC
-  # --- film (begin)
   src/host/film.c
   src/host/film_file.c
   src/host/film_merge.c
-  # --- film (end)
 )
 target_include_directories(skin_film PUBLIC include)
 target_link_libraries(skin_film PUBLIC skin_io skin_host)
 
 # skin_render: what the renderer builds from a scene (lights, Embree scene, media) and runs.
 add_library(skin_render STATIC
-  # --- render: lights (begin)
   src/host/envmap.c
   src/host/envmap_studio.c
   src/host/light_set.c
-  # --- render: lights (end)
   src/host/shapes.c
   src/host/metrics.c
   src/host/render.c
@@ -198,7 +178,6 @@ add_library(skin_render STATIC
 target_include_directories(skin_render PUBLIC include PRIVATE src)
 target_link_libraries(skin_render PUBLIC skin_film skin_scene skin_mesh skin_voxel skin_kernel skin_io skin_host embree PRIVATE OpenMP::OpenMP_C)
 
-# --- voxelize (begin)
 # skin_voxelize: mesh + coefficient texture → sdf/melanin/blend/hemoglobin grids (.vdb, .nvdb);
 # NanoVDB validation and `info` descriptions. vdb_adapter.cpp is the only OpenVDB unit.
 add_library(skin_voxelize STATIC
@@ -212,9 +191,7 @@ target_link_libraries(skin_voxelize PUBLIC skin_mesh skin_voxel skin_io skin_hos
   PRIVATE OpenVDB::openvdb OpenVDB::nanovdb TBB::tbb PkgConfig::JANSSON OpenMP::OpenMP_C)
 # No link-time optimisation here: it would re-optimise OpenVDB's templates at every link.
 set_target_properties(skin_voxelize PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
-# --- voxelize (end)
 
-# --- voxel medium (begin)
 # skin_voxel: the renderer's validating .nvdb loader and the host build of the voxel volume
 # (grids bound, constants in scene units, majorant blocks). The kernel half,
 # src/kernel/voxel.c (PNanoVDB sampling and the block DDA), is compiled into skin_kernel:
@@ -229,9 +206,7 @@ add_library(skin_voxel STATIC
 )
 target_include_directories(skin_voxel PUBLIC include PRIVATE ${SKIN_NANOVDB_PARENT})
 target_link_libraries(skin_voxel PUBLIC skin_kernel skin_host PRIVATE PkgConfig::JANSSON OpenMP::OpenMP_C) # jansson: the ink band from the sidecar; OpenMP: the majorant blocks
-# --- voxel medium (end)
 
-# --- edit (begin)
 # skin_edit: biological edits of coefficient textures (tan, vitiligo, freckles, flush,
 # oxygenation, thickness, tattoo ink).
 add_library(skin_edit STATIC
@@ -239,16 +214,12 @@ add_library(skin_edit STATIC
 )
 target_include_directories(skin_edit PUBLIC include)
 target_link_libraries(skin_edit PUBLIC skin_io skin_host)
-# --- edit (end)
 
-# --- grid edit (begin)
 # The edits of skin_edit applied to voxelize's grids (`skinvdb edit head.vdb`), through the
 # OpenVDB adapter of skin_voxelize; the per-value rules come from skin_edit.
 target_sources(skin_voxelize PRIVATE voxelize/grid_edit.c)
 target_link_libraries(skin_voxelize PUBLIC skin_edit)
-# --- grid edit (end)
 
-# --- uv medium (begin)
 # The uv medium (SPEC §5.2): the kernel half, src/kernel/uv.c (hashed direction, Embree casts
 # to the layer boundaries, the Eq. 8 lerp, texture lookup), is in skin_kernel, which now
 # calls Embree; the host build of its volume (boundary scenes, charts, texture, majorants)
@@ -256,9 +227,7 @@ target_link_libraries(skin_voxelize PUBLIC skin_edit)
 target_sources(skin_kernel PRIVATE src/kernel/uv.c)
 target_link_libraries(skin_kernel PUBLIC embree)
 target_sources(skin_render PRIVATE src/host/uv_volume.c)
-# --- uv medium (end)
 
-# --- compare-modes (begin)
 # skin_report: the voxel-vs-UV comparison report (signed difference, report.json, report.html).
 add_library(skin_report STATIC
   src/host/report.c
@@ -267,7 +236,6 @@ add_library(skin_report STATIC
 )
 target_include_directories(skin_report PUBLIC include)
 target_link_libraries(skin_report PUBLIC skin_io skin_host PRIVATE PkgConfig::JANSSON m)
-# --- compare-modes (end)
 
 # ---------------------------------------------------------------- the CLI
 add_executable(skinvdb
@@ -279,36 +247,22 @@ add_executable(skinvdb
   src/cli/cmd_render.c
   src/cli/cmd_envmap.c
   src/cli/cmd_compare.c
-  # --- cli: merge (begin)
   src/cli/cmd_merge.c
-  # --- cli: merge (end)
-  # --- cli: voxelize (begin)
   src/cli/cmd_voxelize.c
   src/cli/cmd_info.c
-  # --- cli: voxelize (end)
-  # --- cli: edit (begin)
   src/cli/cmd_edit.c
-  # --- cli: edit (end)
 
-  # --- cli: lut (begin)
   src/cli/cmd_lut.c
-  # --- cli: lut (end)
 
-  # --- cli: compare-modes (begin)
   src/cli/cmd_compare_modes.c
-  # --- cli: compare-modes (end)
 )
-# --- cli: lut invert (begin)
 target_sources(skinvdb PRIVATE src/cli/cmd_lut_invert.c)
 set_property(SOURCE src/cli/cmd_lut_invert.c APPEND PROPERTY COMPILE_DEFINITIONS
   SKIN_MLP_DEFAULT="${CMAKE_SOURCE_DIR}/lut/skin_mlp.bin")
-# --- cli: lut invert (end)
 target_include_directories(skinvdb PRIVATE src)
 target_link_libraries(skinvdb PRIVATE skin_edit skin_voxelize skin_render skin_lut skin_film skin_scene skin_io skin_kernel skin_host PkgConfig::JANSSON OpenMP::OpenMP_C)
 target_compile_definitions(skinvdb PRIVATE SKIN_SHARED_DIR="${SKIN_SHARED_DIR}")
-# --- cli: compare-modes (begin)
 target_link_libraries(skinvdb PRIVATE skin_report)
-# --- cli: compare-modes (end)
 
 # ---------------------------------------------------------------- tests
 include(CTest)

@@ -34,7 +34,5 @@ print(f"  direct slab runs     {direct / 3600:10.1f} h estimated ({s['seconds']:
       f" -> white MC {direct / sec:.0f}x faster")
 PY
 
-# --- lut: inversion benchmark (begin)
 # fast vs nearest vs mlp on the head albedo upscaled to 2048^2, with the table just built
 bash tools/bench_invert.sh "$(dirname "$BIN")" "$LUT"
-# --- lut: inversion benchmark (end)

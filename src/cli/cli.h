@@ -68,11 +68,8 @@ extern const skin_command_t skin_cmd_envmap;
 extern const skin_command_t skin_cmd_compare;
 extern const skin_command_t skin_cmd_voxelize;
 extern const skin_command_t skin_cmd_info;
-/* --- cli: edit (begin) */
 extern const skin_command_t skin_cmd_edit;
-/* --- cli: edit (end) */
 
-/* --- cli: lut (begin) */
 extern const skin_command_t skin_cmd_lut;
 /* `lut info` and `info FILE.lut`: print (or --json) what a .lut file holds. */
 int skin_cli_lut_describe(skin_cli_t *cli, const char *path);
@@ -84,10 +81,7 @@ int skin_cmd_lut_train_mlp(skin_cli_t *cli, int argc, char **argv);
 extern const char skin_cmd_lut_forward_usage[];
 extern const char skin_cmd_lut_invert_usage[];
 extern const char skin_cmd_lut_train_mlp_usage[];
-/* --- cli: lut (end) */
 
-/* --- compare-modes (begin) */
 extern const skin_command_t skin_cmd_compare_modes;
-/* --- compare-modes (end) */
 
 #endif

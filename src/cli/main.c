@@ -31,17 +31,11 @@ static const skin_command_t *const commands[] = {
     &skin_cmd_merge,
     &skin_cmd_voxelize,
     &skin_cmd_info,
-    /* --- cli: edit (begin) */
     &skin_cmd_edit,
-    /* --- cli: edit (end) */
 
-    /* --- cli: lut (begin) */
     &skin_cmd_lut,
-    /* --- cli: lut (end) */
 
-    /* --- compare-modes (begin) */
     &skin_cmd_compare_modes,
-    /* --- compare-modes (end) */
 };
 #define COMMAND_COUNT ((int)(sizeof commands / sizeof commands[0]))
 

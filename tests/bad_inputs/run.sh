@@ -136,9 +136,7 @@ fi
 for f in "$BROKEN"/*.nvdb "$BROKEN"/*.vdb; do
   [ -e "$f" ] || continue
   refuse "$f" info "$f"
-  # --- grid edit (begin)
   if have edit; then refuse "$f" edit "$f" --tan 2 -o "$OUT/e.vdb"; fi
-  # --- grid edit (end)
   case "$f" in
     *.nvdb)
       scene "{\"type\": \"skin\", \"mesh\": \"$GOOD/cube.obj\", \"mode\": \"voxel\", \"volume\": \"$f\"}" >"$TMP/vox.json"

@@ -161,7 +161,6 @@ expect_error 2 --creates "$TMP/bn.exr" -- render "$TMP/bad_normal_map.json" -o "
 expect_error 2 --creates "$TMP/bm.exr" -- render "$TMP/good.json" -o "$TMP/bm.exr" --majorant sideways
 expect_error 2 --creates "$TMP/bv.exr" -- render "$TMP/good.json" -o "$TMP/bv.exr" --mode voxel
 
-# --- cli: uv mode (begin)
 # uv mode reads the coefficient texture at build time: a texture without the coefficient
 # channels (the RGB sky) or an unreadable file is bad input, named in one line.
 scene uv_rgb "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\", \"sphere\": {\"center\": [0, 0, 0], \"radius\": 1, \"subdivisions\": 8}, \"mode\": \"uv\", \"coefficients\": \"sky.exr\"}]}"
@@ -169,6 +168,5 @@ scene uv_garbage "{$GOOD_CAMERA, $GOOD_LIGHT, \"objects\": [{\"type\": \"skin\",
 expect_error 2 --creates "$TMP/uv1.exr" -- render "$TMP/uv_rgb.json" -o "$TMP/uv1.exr"
 grep -q "sky.exr" "$TMP/stderr" && ok || bad "uv mode: the error does not name the texture: $(cat "$TMP/stderr")"
 expect_error 2 --creates "$TMP/uv2.exr" -- render "$TMP/uv_garbage.json" -o "$TMP/uv2.exr" --mode uv
-# --- cli: uv mode (end)
 
 skin_summary

@@ -112,7 +112,6 @@ PY
     skin_skip "the bundled head $SRC/scenes/head/head.obj is missing"
   fi
 
-  # --- ink (begin)
   # ------------------------------------------------------------ tattoo ink: edit --tattoo → voxelize → info, render
   oiiotool --pattern constant:color=0.2,0.4,0.8 64x64 3 -d uint8 -o "$TMP/ink.png"
   if "$BIN" edit "$TMP/coef.exr" -o "$TMP/coef_ink.exr" --tattoo "$TMP/ink.png" --ink-depth-mm 0.2,0.7 >/dev/null 2>"$TMP/stderr" &&
@@ -139,7 +138,6 @@ JSON
   mv "$TMP/good/ink.nvdb.json" "$TMP/good/ink.sidecar"
   expect_error 2 "no ink depth band" -- render "$TMP/good/ink_scene.json" -o "$TMP/out/ink.exr"
   mv "$TMP/good/ink.sidecar" "$TMP/good/ink.nvdb.json"
-  # --- ink (end)
 
   # ------------------------------------------------------------ bad input: exit 2, one line, nothing written
   expect_error 2 "not closed: 4 boundary edges" -- voxelize --mesh "$TMP/open.obj" --coefficients "$TMP/coef.exr" -o "$TMP/out/x.vdb"
