@@ -2,6 +2,7 @@
  * cmd_render.c — `skinvdb render`: scene.json → EXR (beauty + AOVs) and a PNG preview.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -99,7 +100,7 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
 {
     skin_render_options_t opt = skin_render_options_default();
     const char *out = NULL, *png_opt = NULL, *crop_text = NULL, *estimator = NULL, *nee = NULL, *guide = NULL, *mode = NULL, *majorant = NULL;
-    long long spp = 0, seed = -1, threads = 0, max_depth = 0;
+    long long spp = LLONG_MIN, seed = -1, threads = 0, max_depth = 0; /* spp LLONG_MIN: not given */
     double time_limit = 0.0, exposure = 0.0, max_memory_gb = 8.0;
     int seen_exposure = 0, no_png = 0;
     const skin_option_t options[] = {
@@ -130,7 +131,7 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "render: expected one scene file (see 'skinvdb help render')");
     if (res == SKIN_OK && !out)
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "-o: required (the output EXR)");
-    if (res == SKIN_OK && (spp < 0 || spp > 1000000))
+    if (res == SKIN_OK && spp != LLONG_MIN && (spp < 1 || spp > 1000000))
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--spp: %lld is not in 1..1000000", spp);
     if (res == SKIN_OK && (threads < 0 || threads > 1024))
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--threads: %lld is not in 0..1024", threads);
@@ -185,7 +186,7 @@ static int run_render(skin_cli_t *cli, int argc, char **argv)
         res = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--majorant: '%s' is not local or global", majorant);
     if (res != SKIN_OK)
         return skin_cli_fail(cli, res);
-    opt.spp = (int)spp;
+    opt.spp = spp > 0 ? (int)spp : 0;
     opt.seed = seed;
     opt.threads = (int)threads;
     opt.time_limit = time_limit;

@@ -103,6 +103,7 @@ done
 expect_error 2 --creates "$TMP/none.exr" -- render "$TMP/does_not_exist.json" -o "$TMP/none.exr"
 expect_error 2 --creates "$TMP/g2.exr" -- render "$TMP/good.json" -o "$TMP/g2.exr" --crop 0,0,9,9
 expect_error 2 --creates "$TMP/g3.exr" -- render "$TMP/good.json" -o "$TMP/g3.exr" --spp -1
+expect_error 2 --creates "$TMP/g4.exr" -- render "$TMP/good.json" -o "$TMP/g4.exr" --spp 0
 expect_error 2 -- render "$TMP/good.json"
 expect_error 2 --creates "$TMP/g4.exr" -- render "$TMP/good.json" -o "$TMP/g4.exr" --nee everywhere
 expect_error 2 --creates "$TMP/g5.exr" -- render "$TMP/good.json" -o "$TMP/g5.exr" --estimator chromatik
