@@ -11,10 +11,13 @@
  * boundary scenes on the same device, the coefficient texture). Run: passes of one sample per pixel, tiles handed out
  * dynamically to OpenMP threads, per-thread statistics, progress per tile.
  */
+#define _POSIX_C_SOURCE 200809L /* sched_yield */
 #include "skin/render.h"
 
 #include <math.h>
 #include <omp.h>
+#include <sched.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -513,6 +516,41 @@ static void render_tile(const skin_render_t *r, skin_film_t *film, const skin_fi
     stats_add(thread_stats, stats);
 }
 
+/* The shared state of a run's work queue: items are (pass, tile) in pass-major order. */
+typedef struct render_queue {
+    int next;              /* the next item to hand out */
+    int stop;              /* 1: hand out nothing more */
+    int interrupted, time_limited;
+    double t0;             /* when the run started */
+    _Atomic int *tile_pass; /* per tile: passes finished on it */
+} render_queue_t;
+
+/* The next item for a thread, or -1 (in a critical section: items leave in order, and a
+ * pass is only begun when the interrupt and the time limit allow all of it). */
+static int render_queue_take(skin_context_t *ctx, const skin_render_t *r, render_queue_t *q, int tiles)
+{
+    int item = -1;
+#pragma omp critical(skin_render_queue)
+    {
+        if (!q->stop && q->next < r->spp * tiles) {
+            int pass = q->next / tiles;
+            if (skin_context_interrupted(ctx)) {
+                q->interrupted = 1;
+                q->stop = 1;
+            } else if (q->next % tiles == 0 && pass > 0 && r->time_limit > 0.0) {
+                double elapsed = skin_seconds() - q->t0;
+                if (elapsed + elapsed / pass > r->time_limit) {
+                    q->time_limited = 1;
+                    q->stop = 1;
+                }
+            }
+            if (!q->stop)
+                item = q->next++;
+        }
+    }
+    return item;
+}
+
 skin_result_t skin_render_run(skin_context_t *ctx, skin_render_t *r, skin_film_t *film,
                               skin_render_summary_t *summary)
 {
@@ -520,50 +558,54 @@ skin_result_t skin_render_run(skin_context_t *ctx, skin_render_t *r, skin_film_t
     summary->build_seconds = r->build_seconds;
     summary->folded_triangles = r->folded;
     int tiles = skin_film_tile_count(film);
-    /* No more threads than tiles: a pass ends at a barrier, where a thread without a tile
-     * only spins (a one-tile 16 x 16 frame cost 9x the CPU on two threads). The image is
-     * the same for any thread count. */
+    /* One parallel region for the whole run, its (pass, tile) items handed out in order:
+     * a thread that finishes a pass's last tiles early goes on with the next pass instead of
+     * spinning at a barrier (OpenMP's idle threads spin: 6 % of a render's CPU time went
+     * there with a region per pass). A tile takes its passes in order, so the image is the
+     * same for any thread count; no more threads than tiles. */
     int threads = r->threads < tiles ? r->threads : (tiles > 0 ? tiles : 1);
     skin_render_stats_t *per_thread = calloc((size_t)r->threads, sizeof *per_thread);
-    if (!per_thread)
+    _Atomic int *tile_pass = calloc(tiles > 0 ? (size_t)tiles : 1, sizeof *tile_pass);
+    if (!per_thread || !tile_pass) {
+        free(per_thread);
+        free((void *)tile_pass);
         return skin_error(ctx, SKIN_ERR_NOMEM, "render: out of memory");
+    }
+    for (int t = 0; t < tiles; ++t)
+        atomic_init(&tile_pass[t], 0);
     skin_progress_begin(ctx->progress, "render", (uint64_t)tiles * (uint64_t)r->spp);
-    double t0 = skin_seconds();
-    int pass = 0;
-    for (; pass < r->spp; ++pass) {
-        if (skin_context_interrupted(ctx)) {
-            summary->interrupted = 1;
-            break;
-        }
-        double elapsed = skin_seconds() - t0;
-        if (r->time_limit > 0.0 && pass > 0 && elapsed + elapsed / pass > r->time_limit) {
-            summary->time_limited = 1;
-            break;
-        }
-        int skipped = 0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : skipped)
-        for (int t = 0; t < tiles; ++t) {
-            /* An interrupt mid-pass leaves this pass's remaining tiles out: their pixels keep
-             * one sample fewer, which their per-pixel counts record. */
-            if (skin_context_interrupted(ctx)) {
-                skipped++;
-                continue;
-            }
+    render_queue_t q = {0, 0, 0, 0, skin_seconds(), tile_pass};
+#pragma omp parallel num_threads(threads)
+    {
+        skin_render_stats_t *stats = &per_thread[omp_get_thread_num()];
+        for (int item; (item = render_queue_take(ctx, r, &q, tiles)) >= 0;) {
+            int pass = item / tiles, t = item % tiles;
+            /* the tile's previous pass may still be running on another thread (rare: only
+             * when one tile outlasts all the others of a pass) */
+            while (atomic_load_explicit(&tile_pass[t], memory_order_acquire) < pass)
+                sched_yield();
             skin_film_tile_t tile;
             skin_film_tile(film, t, &tile);
-            render_tile(r, film, &tile, r->first_pass + pass, &per_thread[omp_get_thread_num()]);
+            render_tile(r, film, &tile, r->first_pass + pass, stats);
+            atomic_store_explicit(&tile_pass[t], pass + 1, memory_order_release);
             skin_progress_add(ctx->progress, 1);
         }
-        if (skipped) {
-            summary->interrupted = 1;
-            break;
-        }
     }
-    summary->seconds = skin_seconds() - t0;
-    summary->spp = pass;
+    /* An interrupt mid-pass leaves that pass's remaining tiles out: their pixels keep one
+     * sample fewer, which their per-pixel counts record; the run's spp is the full passes. */
+    int done = tiles > 0 ? r->spp : 0;
+    for (int t = 0; t < tiles; ++t) {
+        int n = atomic_load(&tile_pass[t]);
+        done = n < done ? n : done;
+    }
+    summary->interrupted = q.interrupted;
+    summary->time_limited = q.time_limited;
+    summary->seconds = skin_seconds() - q.t0;
+    summary->spp = done;
     skin_progress_end(ctx->progress);
     for (int t = 0; t < r->threads; ++t)
         stats_add(&summary->stats, &per_thread[t]);
     free(per_thread);
+    free((void *)tile_pass);
     return SKIN_OK;
 }
