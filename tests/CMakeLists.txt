@@ -124,7 +124,9 @@ if(NOT SKIN_SANITIZE)
   find_program(SKIN_VALGRIND valgrind)
   if(SKIN_VALGRIND)
     add_test(NAME memcheck_voxel COMMAND ${SKIN_VALGRIND} --tool=memcheck --error-exitcode=3 --quiet $<TARGET_FILE:test_voxel>)
-    set_tests_properties(memcheck_voxel PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    # a tenth of the transmittance samples: the same code paths under valgrind (test_voxel.c)
+    set_tests_properties(memcheck_voxel PROPERTIES ENVIRONMENT
+      "SKIN_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;SKIN_VOXEL_TEST_SAMPLE_DIVISOR=10")
   endif()
 endif()
 

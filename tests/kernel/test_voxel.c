@@ -17,6 +17,11 @@
  * bad magic, sizes beyond the file, non-float grids, broken child offsets, a bad
  * checksum, NaN values, random bit flips) are refused with one line naming the file, or
  * accepted and then safe to sample.
+ *
+ * SKIN_VOXEL_TEST_SAMPLE_DIVISOR (an integer >= 1; memcheck_voxel's 10) divides the
+ * transmittance estimates' samples: valgrind then watches the same code paths at a tenth
+ * of their cost (they were 40 % of its run); agreement is still asserted, power is not
+ * (the plain test_voxel and the sanitizer build assert it with every sample).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdint.h>
@@ -930,6 +935,13 @@ static void test_rays(skin_tracking_ray_t rays[3])
 
 static const char *const ray_name[3] = {"through the shell", "grazing the layer boundary", "in the dermis"};
 
+static int sample_divisor(void)
+{
+    const char *s = getenv("SKIN_VOXEL_TEST_SAMPLE_DIVISOR");
+    int d = s ? atoi(s) : 1;
+    return d >= 1 ? d : 1;
+}
+
 static void test_transmittance_matches_quadrature(void)
 {
     fixture_t fx;
@@ -937,7 +949,8 @@ static void test_transmittance_matches_quadrature(void)
         return;
     skin_tracking_ray_t rays[3];
     test_rays(rays);
-    const int samples = 20000;
+    const int divisor = sample_divisor();
+    const int samples = 20000 / divisor;
     for (int r = 0; r < 3; r++) {
         double tau[SKIN_CHANNELS], tau_half[SKIN_CHANNELS];
         quadrature_tau(&fx.medium, &rays[r], 40000, tau);
@@ -961,7 +974,8 @@ static void test_transmittance_matches_quadrature(void)
                     double expected = exp(-tau[c]), se = acc_se(&acc, c);
                     double quad = expected * 2.0 * fabs(tau[c] - tau_half[c]);
                     int ok = SKIN_CHECK_NEAR(acc_mean(&acc, c), expected, 4.0 * se + quad + 1e-6);
-                    ok &= SKIN_CHECK(se <= 0.1 * expected); /* the check has power */
+                    if (divisor == 1)
+                        ok &= SKIN_CHECK(se <= 0.1 * expected); /* the check has power */
                     if (!ok)
                         fprintf(stderr, "    ray %s, estimator %d, global %d, channel %d: tau %.4f, se %.3g\n",
                                 ray_name[r], e, global, c, tau[c], se);
