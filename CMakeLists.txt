@@ -133,6 +133,7 @@ add_library(skin_lut STATIC
   lut/lut_axis.c
   lut/lut_eval.c
   lut/lut_invert.c
+  lut/lut_joint.c
   lut/guided_filter.c
   lut/colour.c
   lut/mlp.c

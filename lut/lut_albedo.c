@@ -12,7 +12,7 @@
  * brighter than any skin the slab model reflects (R 0.79 against the table's 0.63), so
  * taken as it is 95 % of it lies outside the table's gamut. The albedo is therefore
  * multiplied by a scale k first: given, or (auto) the k in [0.2, 2] that minimises the mean
- * CIEDE2000 residual of the inversion over a fixed sample of texels, found by a
+ * CIEDE2000 residual of the inversion over a 64 × 64 grid of texels, found by a
  * golden-section search on log k. Inside the gamut that residual is flat (every scale
  * that keeps the colours in gamut fits them to ~1e-4), so the minimiser alone is
  * arbitrary: an albedo made by `lut forward` came back at 1.02-1.06. The scale taken is
@@ -29,7 +29,7 @@
 
 #include "skin/image.h"
 
-#define AUTO_SCALE_SAMPLES 4096
+#define AUTO_SCALE_SIDE 64 /* the sample: 64 × 64 texels */
 #define AUTO_SCALE_STEPS 18
 #define AUTO_SCALE_SLACK 0.02 /* ΔE00 of mean residual: "as good as the best" */
 #define AUTO_SCALE_BISECTIONS 14
@@ -94,17 +94,23 @@ static double sample_residual(skin_context_t *ctx, const skin_lut_t *lut, const 
 }
 
 static skin_result_t auto_scale(skin_context_t *ctx, const skin_lut_t *lut, const skin_lut_invert_params_t *p,
-                                const float *rgb, size_t n, double *scale)
+                                const float *rgb, int width, int height, double *scale)
 {
-    int count = n < AUTO_SCALE_SAMPLES ? (int)n : AUTO_SCALE_SAMPLES;
+    /* a regular grid of texels over the whole image (a stride through the texel order
+     * would fall on a few columns of it) */
+    int side_x = width < AUTO_SCALE_SIDE ? width : AUTO_SCALE_SIDE;
+    int side_y = height < AUTO_SCALE_SIDE ? height : AUTO_SCALE_SIDE;
+    int count = side_x * side_y;
     float *buf = malloc(sizeof *buf * (size_t)count * 10);
     if (!buf)
         return skin_error(ctx, SKIN_ERR_NOMEM, "albedo: out of memory");
     float *sample = buf, *scaled = buf + 3 * count, *coef = buf + 6 * count, *res = buf + 9 * count;
-    for (int i = 0; i < count; ++i) {
-        size_t t = (size_t)((double)i * (double)n / count); /* a fixed stride over the texels */
-        memcpy(sample + 3 * i, rgb + 3 * t, 3 * sizeof *rgb);
-    }
+    for (int j = 0; j < side_y; ++j)
+        for (int i = 0; i < side_x; ++i) {
+            size_t x = (size_t)(((double)i + 0.5) * width / side_x), y = (size_t)(((double)j + 0.5) * height / side_y);
+            memcpy(sample + 3 * ((size_t)j * (size_t)side_x + (size_t)i), rgb + 3 * (y * (size_t)width + x),
+                   3 * sizeof *rgb);
+        }
     const double golden = 0.6180339887498949;
     double lo = log(0.2), hi = log(2.0);
     double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
@@ -173,7 +179,7 @@ skin_result_t skin_lut_invert_albedo(skin_context_t *ctx, const skin_lut_t *lut,
         r = skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", albedo_path);
     double scale = params->albedo_scale;
     if (r == SKIN_OK && scale == 0.0)
-        r = auto_scale(ctx, lut, params, rgb, n, &scale);
+        r = auto_scale(ctx, lut, params, rgb, width, height, &scale);
     if (r == SKIN_OK && scale != 1.0)
         for (size_t i = 0; i < 3 * n; ++i)
             rgb[i] = (float)(rgb[i] * scale);

@@ -53,11 +53,15 @@ skin_lut_invert_params_t skin_lut_invert_params_default(void)
 {
     skin_lut_invert_params_t p;
     memset(&p, 0, sizeof p);
-    p.method = SKIN_LUT_INVERT_FAST;
+    p.method = SKIN_LUT_INVERT_JOINT;
     p.smooth = SKIN_LUT_SMOOTH_DEFAULT;
     p.iterations = 12;
     p.blend_prior = 0.5;
     p.blend_weight = 0.05;
+    p.blend_cells = 8;
+    p.blend_smooth = 0.05;
+    p.field_weight = 0.5;
+    p.field_iterations = 20;
     p.gamut_threshold = 1.0;
     p.guided_radius = 2;
     p.guided_eps = 1e-3;
@@ -70,14 +74,16 @@ const char *skin_lut_invert_method_name(skin_lut_invert_method_t method)
     case SKIN_LUT_INVERT_FAST: return "fast";
     case SKIN_LUT_INVERT_NEAREST: return "nearest";
     case SKIN_LUT_INVERT_MLP: return "mlp";
+    case SKIN_LUT_INVERT_JOINT: return "joint";
     }
     return "?";
 }
 
 int skin_lut_invert_method_parse(const char *name, skin_lut_invert_method_t *out)
 {
-    static const skin_lut_invert_method_t all[] = {SKIN_LUT_INVERT_FAST, SKIN_LUT_INVERT_NEAREST, SKIN_LUT_INVERT_MLP};
-    for (int i = 0; i < 3; ++i)
+    static const skin_lut_invert_method_t all[] = {SKIN_LUT_INVERT_JOINT, SKIN_LUT_INVERT_FAST,
+                                                   SKIN_LUT_INVERT_NEAREST, SKIN_LUT_INVERT_MLP};
+    for (int i = 0; i < 4; ++i)
         if (strcmp(name, skin_lut_invert_method_name(all[i])) == 0) {
             *out = all[i];
             return 1;
@@ -87,7 +93,8 @@ int skin_lut_invert_method_parse(const char *name, skin_lut_invert_method_t *out
 
 skin_result_t skin_lut_invert_validate(skin_context_t *ctx, const skin_lut_invert_params_t *p)
 {
-    if (p->method != SKIN_LUT_INVERT_FAST && p->method != SKIN_LUT_INVERT_NEAREST && p->method != SKIN_LUT_INVERT_MLP)
+    if (p->method != SKIN_LUT_INVERT_FAST && p->method != SKIN_LUT_INVERT_NEAREST && p->method != SKIN_LUT_INVERT_MLP &&
+        p->method != SKIN_LUT_INVERT_JOINT)
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--method: unknown method %d", (int)p->method);
     if (p->smooth != SKIN_LUT_SMOOTH_DEFAULT && p->smooth != SKIN_LUT_SMOOTH_NONE && p->smooth != SKIN_LUT_SMOOTH_GUIDED)
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--smooth: unknown mode %d", (int)p->smooth);
@@ -99,6 +106,14 @@ skin_result_t skin_lut_invert_validate(skin_context_t *ctx, const skin_lut_inver
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--blend-prior: %g is outside [0, 1]", p->blend_prior);
     if (!(p->blend_weight >= 0.0 && p->blend_weight <= 1e3))
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--blend-weight: %g is outside [0, 1000]", p->blend_weight);
+    if (p->blend_cells < 1 || p->blend_cells > 256)
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--blend-cells: %d is outside [1, 256]", p->blend_cells);
+    if (!(p->field_weight >= 0.0 && p->field_weight <= 1e3))
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--field-weight: %g is outside [0, 1000]", p->field_weight);
+    if (!(p->blend_smooth >= 0.0 && p->blend_smooth <= 1e3))
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--blend-smooth: %g is outside [0, 1000]", p->blend_smooth);
+    if (p->field_iterations < 0 || p->field_iterations > 1000)
+        return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--field-iterations: %d is outside [0, 1000]", p->field_iterations);
     if (!(p->albedo_scale == 0.0 || (p->albedo_scale > 0.0 && p->albedo_scale <= 100.0)))
         return skin_error(ctx, SKIN_ERR_BAD_VALUE, "--albedo-scale: %g is not auto or in (0, 100]", p->albedo_scale);
     if (!(p->gamut_threshold > 0.0 && isfinite(p->gamut_threshold)))
@@ -654,7 +669,7 @@ skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, 
     skin_lut_inverse_t inv;
     colour_set_t set = {0};
     float *colour_coef = NULL, *colour_residual = NULL;
-    int smooth = effective_smooth(p) == SKIN_LUT_SMOOTH_GUIDED;
+    int smooth = effective_smooth(p) == SKIN_LUT_SMOOTH_GUIDED, joint = p->method == SKIN_LUT_INVERT_JOINT;
     r = skin_lut_inverse_build(ctx, lut, &inv);
     if (r == SKIN_OK && !colour_set_build(&set, rgb, count)) {
         skin_lut_inverse_destroy(&inv);
@@ -670,19 +685,22 @@ skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, 
         skin_lut_inverse_destroy(&inv);
     }
     if (r == SKIN_OK) {
-        if (!smooth)
+        /* per distinct colour unless the texels are refined (smoothing, the joint field) */
+        int per_texel = smooth || joint;
+        if (!per_texel)
             residual_of(lut, p->threads, set.count, rgb, set.first, colour_coef, colour_residual);
         for (size_t i = 0; i < count; ++i) {
             uint32_t k = set.of_texel[i];
             memcpy(coef + 3 * i, colour_coef + 3 * (size_t)k, 3 * sizeof *coef);
-            if (!smooth)
+            if (!per_texel)
                 residual[i] = colour_residual[k];
         }
-        if (smooth) {
+        if (joint)
+            r = skin_lut_invert_joint(ctx, lut, p, width, height, rgb, coef);
+        if (r == SKIN_OK && smooth)
             r = smooth_guided(ctx, lut, p, width, height, rgb, coef);
-            if (r == SKIN_OK)
-                residual_of(lut, p->threads, count, rgb, NULL, coef, residual);
-        }
+        if (r == SKIN_OK && per_texel)
+            residual_of(lut, p->threads, count, rgb, NULL, coef, residual);
     }
     size_t colours = set.count;
     colour_set_destroy(&set);

@@ -56,7 +56,8 @@ typedef struct skin_mlp skin_mlp_t;
 typedef enum skin_lut_invert_method {
     SKIN_LUT_INVERT_FAST = 0,
     SKIN_LUT_INVERT_NEAREST,
-    SKIN_LUT_INVERT_MLP
+    SKIN_LUT_INVERT_MLP,
+    SKIN_LUT_INVERT_JOINT
 } skin_lut_invert_method_t;
 
 typedef enum skin_lut_smooth {
@@ -69,9 +70,15 @@ typedef struct skin_lut_invert_params {
     skin_lut_invert_method_t method;
     skin_lut_smooth_t smooth;
     int iterations;          /* fast: most Levenberg-Marquardt steps per texel (default 12) */
-    double blend_prior;      /* fast: the blend coordinate the regulariser pulls toward (0.5) */
-    double blend_weight;     /* fast: its weight w, ΔE per unit blend coordinate (0.05) */
+    double blend_prior;      /* fast, joint: the blend the regulariser pulls toward (0.5) */
+    double blend_weight;     /* fast, joint: its weight w, ΔE per unit blend coordinate (0.05) */
     double gamut_threshold;  /* ΔE00 above which a texel counts as out of gamut (1.0) */
+    int blend_cells;         /* joint: cells of the blend field along the longer side (8) */
+    double field_weight;     /* joint: pull w of the blend field toward blend_prior, ΔE per unit
+                                blend per texel (0.5): where colour says nothing, typical skin */
+    double blend_smooth;     /* joint: weight s of blend steps between neighbouring field nodes,
+                                ΔE per unit blend per texel (0.05) */
+    int field_iterations;    /* joint: most Gauss-Newton steps of the blend field (20) */
     int guided_radius;       /* guided filter: box radius in texels (2) */
     double guided_eps;       /* guided filter: regulariser ε on the guide's variance (1e-3) */
     const skin_mlp_t *mlp;   /* mlp: the trained network (required for that method) */
@@ -160,6 +167,13 @@ skin_result_t skin_lut_invert_albedo(skin_context_t *ctx, const skin_lut_t *lut,
  * linear). Non-finite coefficients: SKIN_ERR_BAD_VALUE naming the texel. */
 skin_result_t skin_lut_forward_image(skin_context_t *ctx, const skin_lut_t *lut, int width, int height,
                                      const float *coef, float *rgb);
+
+/* The joint refinement (lut_joint.c): coef (width × height × 3 values) holds per-texel
+ * starts (the fast method's answers) and receives the joint answer: blend from a smooth
+ * field, melanin and hemoglobin per texel. rgb as skin_lut_invert_image. Errors: NOMEM,
+ * INTERRUPTED. */
+skin_result_t skin_lut_invert_joint(skin_context_t *ctx, const skin_lut_t *lut, const skin_lut_invert_params_t *params,
+                                    int width, int height, const float *rgb, float *coef);
 
 /* He et al.'s guided filter, colour guide: filter `channels` interleaved maps in place
  * (src and dst may not alias; dst receives width × height × channels), guided by

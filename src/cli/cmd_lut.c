@@ -306,7 +306,7 @@ const skin_command_t skin_cmd_lut = {
     "((im nb + ib) nh + ih) x 3 + channel. Every field is validated when read.\n"
     "\n"
     "lut forward --lut FILE.lut coef.exr -o albedo.png   coefficients -> albedo (trilinear)\n"
-    "lut invert --lut FILE.lut albedo.(png|jpg|exr) -o coef.exr [--method fast|nearest|mlp]\n"
+    "lut invert --lut FILE.lut albedo.(png|jpg|exr) -o coef.exr [--method joint|fast|nearest|mlp]\n"
     "lut train-mlp                                      the regressor behind --method mlp\n"
     "(these three come with the inversion; a build without it reports so.)\n"
     "\n"

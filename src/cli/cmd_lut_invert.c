@@ -23,21 +23,31 @@
 
 const char skin_cmd_lut_invert_usage[] =
     "usage: skinvdb lut invert --lut skin.lut albedo.(png|jpg|exr) -o coef.exr\n"
-    "                          [--method fast|nearest|mlp] [--smooth guided|none] [--mlp weights.bin]\n"
-    "                          [--residual r.exr] [--gamut-threshold dE] [--blend-prior B]\n"
-    "                          [--blend-weight W] [--iterations N] [--threads N] [--json]\n"
+    "                          [--method joint|fast|nearest|mlp] [--smooth guided|none]\n"
+    "                          [--mlp weights.bin] [--residual r.exr] [--gamut-threshold dE]\n"
+    "                          [--blend-prior B] [--blend-weight W] [--iterations N]\n"
+    "                          [--blend-cells N] [--blend-smooth S] [--field-weight W]\n"
+    "                          [--field-iterations N] [--threads N] [--json]\n"
     "\n"
     "Per-texel melanin Cm, blend (eumelanin share) and hemoglobin Ch from an albedo: sRGB PNG/JPG\n"
     "are decoded to linear, EXR is read as linear (channels R, G, B by name). Output: an EXR with\n"
     "channels melanin, blend, hemoglobin and attributes naming the table and the method.\n"
-    "  fast (default)  coarse inverse grid over CIELAB, then Levenberg-Marquardt on the trilinear\n"
-    "                  table (continuous, no banding); the weakly identifiable blend is pulled\n"
-    "                  toward --blend-prior (0.5) with weight --blend-weight (0.05 dE per unit)\n"
+    "Colour alone does not identify the three (blend and hemoglobin trade off along a valley of\n"
+    "nearly equal colour), hence the default:\n"
+    "  joint (default) blend is one smooth field over the texture (bilinear on --blend-cells 8\n"
+    "                  cells along the longer side), melanin and hemoglobin are fitted per texel\n"
+    "                  given it; the field is solved jointly over the texels the model can match\n"
+    "                  (variable projection, --field-iterations 20 Gauss-Newton steps), pulled\n"
+    "                  toward --blend-prior (0.5) with --field-weight (0.5 dE per unit blend per\n"
+    "                  texel) where colours say nothing, and --blend-smooth (0.05) between nodes\n"
+    "  fast            per texel: coarse inverse grid over CIELAB, then Levenberg-Marquardt on the\n"
+    "                  trilinear table (continuous, no banding); blend is pulled toward\n"
+    "                  --blend-prior with weight --blend-weight (0.05 dE per unit)\n"
     "  nearest         the paper's brute force: the exact nearest entry in CIELAB (dE76); slow\n"
     "  mlp             a trained per-texel network (lut train-mlp; default weights: the shipped\n"
     "                  lut/skin_mlp.bin), then the guided filter\n"
     "--smooth guided: He et al.'s guided filter of the maps with the albedo as guide (default\n"
-    "for mlp; none for fast and nearest). Out-of-gamut texels get the closest in-gamut answer\n"
+    "for mlp; none otherwise). Out-of-gamut texels get the closest in-gamut answer\n"
     "(least dE76); texels whose final residual (CIEDE2000) exceeds --gamut-threshold (1.0)\n"
     "are counted. --residual writes the dE00 per texel. --json: texels, colours,\n"
     "out_of_gamut, mean/max residual, seconds, albedo_scale.\n"
@@ -91,10 +101,10 @@ static skin_result_t make_output(skin_cli_t *cli, int width, int height, const c
 
 int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
 {
-    const char *lut_path = NULL, *output = NULL, *method = "fast", *smooth = NULL, *mlp_path = NULL,
+    const char *lut_path = NULL, *output = NULL, *method = NULL, *smooth = NULL, *mlp_path = NULL,
                *residual_path = NULL, *albedo_scale = "auto";
-    long long iterations = 12, threads = 0;
     skin_lut_invert_params_t p = skin_lut_invert_params_default();
+    long long iterations = p.iterations, threads = 0, blend_cells = p.blend_cells, field_iterations = p.field_iterations;
     const skin_option_t options[] = {
         {"--lut", SKIN_OPT_STRING, &lut_path, NULL},
         {"-o", SKIN_OPT_STRING, &output, NULL},
@@ -107,6 +117,10 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
         {"--blend-prior", SKIN_OPT_DOUBLE, &p.blend_prior, NULL},
         {"--blend-weight", SKIN_OPT_DOUBLE, &p.blend_weight, NULL},
         {"--iterations", SKIN_OPT_INT, &iterations, NULL},
+        {"--blend-cells", SKIN_OPT_INT, &blend_cells, NULL},
+        {"--blend-smooth", SKIN_OPT_DOUBLE, &p.blend_smooth, NULL},
+        {"--field-weight", SKIN_OPT_DOUBLE, &p.field_weight, NULL},
+        {"--field-iterations", SKIN_OPT_INT, &field_iterations, NULL},
         {"--threads", SKIN_OPT_INT, &threads, NULL},
         {NULL, SKIN_OPT_FLAG, NULL, NULL},
     };
@@ -119,8 +133,12 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
         r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--lut: required");
     if (r == SKIN_OK && !output)
         r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "-o: required (an .exr)");
-    if (r == SKIN_OK && !skin_lut_invert_method_parse(method, &p.method))
-        r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--method: '%s' is not fast, nearest or mlp", method);
+    if (r == SKIN_OK && method && !skin_lut_invert_method_parse(method, &p.method))
+        r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--method: '%s' is not joint, fast, nearest or mlp", method);
+    if (r == SKIN_OK && (blend_cells < 1 || blend_cells > 256))
+        r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--blend-cells: %lld is outside [1, 256]", blend_cells);
+    if (r == SKIN_OK && (field_iterations < 0 || field_iterations > 1000))
+        r = skin_error(&cli->ctx, SKIN_ERR_USAGE, "--field-iterations: %lld is outside [0, 1000]", field_iterations);
     if (r == SKIN_OK && smooth) {
         if (strcmp(smooth, "guided") == 0)
             p.smooth = SKIN_LUT_SMOOTH_GUIDED;
@@ -144,6 +162,8 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
         return skin_cli_fail(cli, r);
     p.iterations = (int)iterations;
     p.threads = (int)threads;
+    p.blend_cells = (int)blend_cells;
+    p.field_iterations = (int)field_iterations;
     skin_mlp_t mlp = {0};
     if (p.method == SKIN_LUT_INVERT_MLP)
         p.mlp = &mlp; /* loaded below; validate wants it present */

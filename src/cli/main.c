@@ -80,6 +80,19 @@ static int cmd_help(skin_cli_t *cli, int argc, char **argv)
         print_overview(stdout);
         return 0;
     }
+    /* `lut forward`, `lut invert` and `lut train-mlp` are parts of the lut command */
+    static const struct {
+        const char *name;
+        const char *usage;
+    } lut_parts[] = {{"forward", skin_cmd_lut_forward_usage},
+                     {"invert", skin_cmd_lut_invert_usage},
+                     {"train-mlp", skin_cmd_lut_train_mlp_usage}};
+    if (argc == 2 && strcmp(argv[0], "lut") == 0)
+        for (size_t i = 0; i < sizeof lut_parts / sizeof lut_parts[0]; ++i)
+            if (strcmp(argv[1], lut_parts[i].name) == 0) {
+                fputs(lut_parts[i].usage, stdout);
+                return 0;
+            }
     int words = 0;
     const skin_command_t *cmd = find_command(argc, argv, &words);
     if (!cmd || words != argc)

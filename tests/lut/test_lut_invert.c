@@ -11,6 +11,13 @@
  *     a node costs up to ~2 ΔE00 (so up to 10 % of its texels may count as out of gamut).
  *     Melanin stays below ~0.25 on purpose: above ~0.3 the epidermis hides the dermis and
  *     hemoglobin is barely identifiable from colour at all, by any method;
+ *   - identifiability (issue 14): skin-like truth (smooth fields, 24 freckles, a flush; Cm
+ *     0.02-0.4, blend 0.3-0.7 varying, Ch 0.008-0.09, 128²) through forward and the default
+ *     joint inversion: melanin ≥ 40 dB, hemoglobin ≥ 49 dB, blend ≥ 30 dB, decoded ΔE00
+ *     mean ≤ 0.5; with 1 % Gaussian albedo noise melanin ≥ 31, blend ≥ 30, hemoglobin
+ *     ≥ 44 dB (issue 14's floors raised to beat the best constant guess by 10 dB, 5 with
+ *     noise); the floors fail for a weakened solver (no field steps: blend at the prior;
+ *     the per-texel fast fit with noise: blend 22-25 dB);
  *   - round trip on the bundled head's real albedo (downsampled): invert → forward has
  *     mean CIEDE2000 < 1 over the in-gamut texels;
  *   - the auto albedo scale gives an albedo made by forward back at 1 (±0.5 %), and one
@@ -33,6 +40,7 @@
 #include "skin/lut_invert.h"
 
 #define MAP 96 /* synthetic maps are MAP × MAP */
+#define TWO_PI 6.283185307179586
 
 /* The table under test: the real one if given, else the analytic stand-in. */
 static int load_table(skin_lut_t *lut, int nm, int nb, int nh, int *real)
@@ -303,6 +311,150 @@ static void test_auto_scale(void)
     free_table(&lut, real);
 }
 
+/* ---------------------------------------------------------------- identifiability */
+
+/* Skin-like truth (issue 14): smooth melanin, blend and hemoglobin fields with freckles
+ * and a flush; Cm 0.01-0.4, blend 0.3-0.7 (varying), Ch 0.005-0.09. */
+static void skin_truth(float *coef, int size)
+{
+    unsigned long long state = 12345;
+    double fx_[24], fy_[24], fa_[24], fr_[24];
+    for (int k = 0; k < 24; ++k) {
+        double v[4];
+        for (int j = 0; j < 4; ++j) {
+            state = state * 6364136223846793005ull + 1442695040888963407ull;
+            v[j] = (double)(state >> 11) * 0x1.0p-53;
+        }
+        fx_[k] = v[0], fy_[k] = v[1], fa_[k] = 0.08 + 0.14 * v[2], fr_[k] = 0.012 + 0.02 * v[3];
+    }
+    for (int y = 0; y < size; ++y)
+        for (int x = 0; x < size; ++x) {
+            double fx = (x + 0.5) / size, fy = (y + 0.5) / size;
+            double melanin = 0.02 + 0.12 * (0.5 + 0.5 * sin(TWO_PI * (0.8 * fx + 0.3 * fy)));
+            for (int k = 0; k < 24; ++k) {
+                double r2 = ((fx - fx_[k]) * (fx - fx_[k]) + (fy - fy_[k]) * (fy - fy_[k])) / (fr_[k] * fr_[k]);
+                melanin += fa_[k] * exp(-r2);
+            }
+            melanin = melanin > 0.4 ? 0.4 : melanin;
+            double blend = 0.5 + 0.2 * sin(TWO_PI * (0.6 * fx - 0.2)) * cos(TWO_PI * (0.4 * fy - 0.1));
+            double flush = ((fx - 0.35) * (fx - 0.35) + (fy - 0.6) * (fy - 0.6)) / (0.12 * 0.12);
+            double hemoglobin = 0.008 + 0.03 * (0.5 + 0.5 * cos(TWO_PI * (0.5 * fy + 0.2 * fx))) + 0.05 * exp(-flush);
+            float *c = coef + 3 * ((size_t)y * (size_t)size + (size_t)x);
+            c[0] = (float)melanin;
+            c[1] = (float)blend;
+            c[2] = (float)hemoglobin;
+        }
+}
+
+/* Invert the skin truth (albedo noise: relative, Gaussian, sigma `noise`) and report the
+ * PSNRs and the mean ΔE00 of the decoded albedo against the noiseless one. */
+static void joint_round_trip(const skin_lut_t *lut, const skin_lut_invert_params_t *p, double noise, double out[4])
+{
+    const int size = 128;
+    skin_context_t ctx = {0};
+    size_t n = (size_t)size * size;
+    float *truth = malloc(3 * n * sizeof *truth), *albedo = malloc(3 * n * sizeof *albedo);
+    float *coef = malloc(3 * n * sizeof *coef), *back = malloc(3 * n * sizeof *back);
+    float *clean = malloc(3 * n * sizeof *clean);
+    skin_truth(truth, size);
+    SKIN_CHECK(skin_lut_forward_image(&ctx, lut, size, size, truth, clean) == SKIN_OK);
+    unsigned long long state = 777;
+    for (size_t i = 0; i < 3 * n; ++i) {
+        double u1, u2;
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        u1 = ((double)(state >> 11) + 0.5) * 0x1.0p-53;
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        u2 = (double)(state >> 11) * 0x1.0p-53;
+        double gauss = sqrt(-2.0 * log(u1)) * cos(TWO_PI * u2);
+        albedo[i] = (float)(clean[i] * (1.0 + noise * gauss));
+    }
+    skin_lut_invert_stats_t st;
+    out[0] = out[1] = out[2] = -INFINITY;
+    out[3] = INFINITY;
+    if (SKIN_CHECK(skin_lut_invert_image(&ctx, lut, p, size, size, albedo, coef, NULL, &st) == SKIN_OK)) {
+        float *all = malloc(n * sizeof *all);
+        for (size_t i = 0; i < n; ++i)
+            all[i] = 0.0f;
+        for (int a = 0; a < 3; ++a)
+            out[a] = psnr(coef, truth, all, n, a, INFINITY);
+        SKIN_CHECK(skin_lut_forward_image(&ctx, lut, size, size, coef, back) == SKIN_OK);
+        double sum = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            double c1[3] = {clean[3 * i], clean[3 * i + 1], clean[3 * i + 2]}, c2[3] = {back[3 * i], back[3 * i + 1], back[3 * i + 2]};
+            double l1[3], l2[3];
+            skin_colour_lab_from_linear(c1, l1);
+            skin_colour_lab_from_linear(c2, l2);
+            sum += skin_colour_ciede2000(l1, l2);
+        }
+        out[3] = sum / (double)n;
+        SKIN_NOTE("%s, noise %.0f %%: PSNR melanin %.1f dB, blend %.1f dB, hemoglobin %.1f dB; decoded ΔE00 mean %.3f; %.2f s",
+                  skin_lut_invert_method_name(p->method), 100 * noise, out[0], out[1], out[2], out[3], st.seconds);
+        free(all);
+    }
+    free(truth);
+    free(albedo);
+    free(coef);
+    free(back);
+    free(clean);
+}
+
+/* PSNR (peak 1) of the best constant guess for channel a: the truth's mean. */
+static double constant_psnr(const float *truth, size_t n, int a)
+{
+    double mean = 0.0, se = 0.0;
+    for (size_t i = 0; i < n; ++i)
+        mean += truth[3 * i + (size_t)a];
+    mean /= (double)n;
+    for (size_t i = 0; i < n; ++i)
+        se += (truth[3 * i + (size_t)a] - mean) * (truth[3 * i + (size_t)a] - mean);
+    return -10.0 * log10(se / (double)n);
+}
+
+static void test_joint_identifiable(void)
+{
+    skin_lut_t lut;
+    int real;
+    if (!SKIN_CHECK(load_table(&lut, 41, 11, 41, &real)))
+        return;
+    const int size = 128;
+    float *truth = malloc(3 * (size_t)size * size * sizeof *truth);
+    skin_truth(truth, size);
+    double constant[3];
+    for (int a = 0; a < 3; ++a)
+        constant[a] = constant_psnr(truth, (size_t)size * size, a);
+    SKIN_NOTE("%s table; best constant guess: melanin %.1f dB, blend %.1f dB, hemoglobin %.1f dB",
+              real ? "real" : "analytic", constant[0], constant[1], constant[2]);
+    /* Floors: issue 14's, raised where needed to beat the constant guess by 10 dB without
+     * noise and by 5 dB with it (peak-1 PSNR flatters small values: a constant Ch scores
+     * 39 dB, above the issue's 35). */
+    const double floor_clean[3] = {fmax(40.0, constant[0] + 10.0), fmax(25.0, constant[1] + 10.0),
+                                   fmax(35.0, constant[2] + 10.0)};
+    const double floor_noisy[3] = {fmax(30.0, constant[0] + 5.0), fmax(30.0, constant[1] + 5.0),
+                                   fmax(30.0, constant[2] + 5.0)};
+    SKIN_NOTE("floors: %.1f / %.1f / %.1f dB without noise, %.1f / %.1f / %.1f with 1 %%", floor_clean[0],
+              floor_clean[1], floor_clean[2], floor_noisy[0], floor_noisy[1], floor_noisy[2]);
+    skin_lut_invert_params_t p = skin_lut_invert_params_default();
+    SKIN_CHECK(p.method == SKIN_LUT_INVERT_JOINT);
+    double m[4];
+    joint_round_trip(&lut, &p, 0.0, m);
+    SKIN_CHECK(m[0] >= floor_clean[0] && m[1] >= floor_clean[1] && m[2] >= floor_clean[2]);
+    SKIN_CHECK(m[3] <= 0.5);
+    joint_round_trip(&lut, &p, 0.01, m);
+    SKIN_CHECK(m[0] >= floor_noisy[0] && m[1] >= floor_noisy[1] && m[2] >= floor_noisy[2]);
+    SKIN_CHECK(m[3] <= 0.5);
+    /* Power: the same floors fail for a weakened solver. Without the field's steps blend
+     * stays at the prior (a constant guess); the per-texel fast fit puts noise into blend. */
+    p.field_iterations = 0;
+    joint_round_trip(&lut, &p, 0.0, m);
+    SKIN_CHECK(m[1] < floor_clean[1]);
+    p = skin_lut_invert_params_default();
+    p.method = SKIN_LUT_INVERT_FAST;
+    joint_round_trip(&lut, &p, 0.01, m);
+    SKIN_CHECK(m[1] < floor_noisy[1]);
+    free(truth);
+    free_table(&lut, real);
+}
+
 static void test_out_of_gamut(void)
 {
     skin_lut_t lut;
@@ -412,6 +564,7 @@ static void test_guided_filter(void)
 
 int main(void)
 {
+    SKIN_RUN(test_joint_identifiable);
     SKIN_RUN(test_synthetic_fast);
     SKIN_RUN(test_synthetic_nearest);
     SKIN_RUN(test_head_round_trip);
