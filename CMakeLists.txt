@@ -180,12 +180,14 @@ target_include_directories(skin_render PUBLIC include PRIVATE src)
 target_link_libraries(skin_render PUBLIC skin_film skin_scene skin_mesh skin_voxel skin_kernel skin_io skin_host embree PRIVATE OpenMP::OpenMP_C)
 
 # skin_voxelize: mesh + coefficient texture → sdf/melanin/blend/hemoglobin grids (.vdb, .nvdb);
-# NanoVDB validation and `info` descriptions. vdb_adapter.cpp is the only OpenVDB unit.
+# NanoVDB validation and `info` descriptions. vdb_adapter.cpp is the OpenVDB tree unit,
+# vdb_scan.cpp the bounds-checked walk of a .vdb before OpenVDB reads it.
 add_library(skin_voxelize STATIC
   voxelize/voxelize.c
   voxelize/nvdb.c
   voxelize/grid_file.c
   voxelize/vdb_adapter.cpp
+  voxelize/vdb_scan.cpp
 )
 target_include_directories(skin_voxelize PUBLIC include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skin_voxelize PUBLIC skin_mesh skin_voxel skin_io skin_host

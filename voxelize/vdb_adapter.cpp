@@ -1,8 +1,9 @@
 /*
  * vdb_adapter.cpp — OpenVDB mesh-to-volume, grid building, .vdb/.nvdb writing, reading a
  * .vdb back for the grid edits, and .vdb description behind a C interface (see
- * vdb_adapter.h). The module's only C++ and its only OpenVDB translation unit (each
- * costs ~25 s and 1.2 GB to compile).
+ * vdb_adapter.h). The module's only OpenVDB tree and grid code (the unit costs ~25 s and
+ * 1.2 GB to compile); vdb_scan.cpp, the walk of a .vdb before it is read, needs only
+ * OpenVDB's metadata and transform registries.
  *
  * Distances: tools::meshToVolume with the mesh in index space (positions / voxel size),
  * exterior and interior band widths in voxels, distances in world (scene) units, and
@@ -18,6 +19,7 @@
  * fixed once at build time in `leaves` / `offsets`.
  */
 #include "voxelize/vdb_adapter.h"
+#include "voxelize/vdb_scan.h"
 
 /* skin/progress.h is C11 (_Atomic members): C++ sees only this function of it. */
 extern "C" void skin_progress_add(skin_progress_t *p, uint64_t units);
@@ -607,21 +609,17 @@ extern "C" void skin_vdb_set_destroy(skin_vdb_set_t **set)
     }
 }
 
-/* ---------------------------------------------------------------- pre-scan of a .vdb
+/* ---------------------------------------------------------------- reading a .vdb
 
-OpenVDB trusts the lengths and counts it reads: a truncated or corrupted file makes it size
-strings and loops by garbage (a 300-byte head of a real file took 10-54 s of allocation before
-it failed). Before OpenVDB sees a file we walk its header with bounds checks: magic, version,
-UUID, the file-level metadata (count; per entry name, type and value, each a uint32 length and
-bytes) and, for files with grid offsets (version >= 222, what OpenVDB 5+ writes), every grid
-descriptor (three strings, then grid / block / end offsets, which must be ordered and inside the
-file; the next descriptor starts at the end offset). Anything out of bounds is refused in one
-line naming the file. */
+OpenVDB trusts the lengths, counts and chunk sizes it reads: a truncated or corrupted file
+makes it size strings, loops and buffers by garbage (a 300-byte head of a real file took
+10-54 s of allocation before it failed; a blosc chunk stated 290 TB). Before OpenVDB sees a
+file, skin_vdb_scan_file (vdb_scan.h) walks all of it with bounds checks, down to each
+compressed chunk's size prefix, and refuses it in one line naming the file. */
 namespace {
 
-/* OpenVDB sizes its buffers by the sizes a file states (a blosc chunk of 290 TB in a 300 KB
- * file, found by fuzz_vdb) before reading them. A bad_alloc while reading a file under 1 GiB
- * is such a size, so bad input (exit 2); past that it may be a real shortage. */
+/* A bad_alloc while OpenVDB reads a file the scan passed: under 1 GiB, a size in the file
+ * the scan does not model (bad input, exit 2); past that it may be a real shortage. */
 skin_result_t vdb_read_bad_alloc(skin_context_t *ctx, const char *path)
 {
     std::ifstream probe(path, std::ios::binary | std::ios::ate);
@@ -630,87 +628,6 @@ skin_result_t vdb_read_bad_alloc(skin_context_t *ctx, const char *path)
         return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: corrupt: a size inside it asks for more memory than there is",
                           path);
     return skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", path);
-}
-
-struct vdb_scan {
-    std::FILE *f;
-    uint64_t size, pos;
-};
-
-bool scan_bytes(vdb_scan &s, void *dst, uint64_t n)
-{
-    if (n > s.size - s.pos || std::fread(dst, 1, size_t(n), s.f) != size_t(n))
-        return false;
-    s.pos += n;
-    return true;
-}
-
-bool scan_skip(vdb_scan &s, uint64_t n)
-{
-    if (n > s.size - s.pos || std::fseek(s.f, long(s.pos + n), SEEK_SET) != 0)
-        return false;
-    s.pos += n;
-    return true;
-}
-
-template <typename T> bool scan_value(vdb_scan &s, T &v) { return scan_bytes(s, &v, sizeof v); }
-
-/* A uint32 length and that many bytes, skipped. */
-bool scan_string(vdb_scan &s)
-{
-    uint32_t n;
-    return scan_value(s, n) && scan_skip(s, n);
-}
-
-skin_result_t vdb_prescan(skin_context_t *ctx, const char *path)
-{
-    std::FILE *f = std::fopen(path, "rb");
-    if (!f)
-        return skin_error(ctx, SKIN_ERR_NOT_FOUND, "%s: no such file", path);
-    vdb_scan s{f, 0, 0};
-    const char *what = nullptr;
-    if (std::fseek(f, 0, SEEK_END) == 0) {
-        long end = std::ftell(f);
-        s.size = end > 0 ? uint64_t(end) : 0;
-    }
-    std::rewind(f);
-    int64_t magic = 0;
-    uint32_t version = 0, major = 0, minor = 0;
-    char offsets = 0;
-    int32_t count = 0;
-    if (!scan_value(s, magic) || magic != 0x56444220)
-        what = "not an OpenVDB file (bad magic)";
-    else if (!scan_value(s, version) || !scan_value(s, major) || !scan_value(s, minor) || !scan_value(s, offsets))
-        what = "truncated header";
-    else if (version >= 222 && !scan_skip(s, 36))
-        what = "truncated header (UUID)";
-    else if (!scan_value(s, count) || count < 0 || uint64_t(count) > (s.size - s.pos) / 12)
-        what = "truncated or corrupt file metadata (entry count)";
-    for (int32_t i = 0; !what && i < count; ++i) {
-        uint32_t n;
-        if (!scan_string(s) || !scan_string(s) || !scan_value(s, n) || !scan_skip(s, n))
-            what = "truncated or corrupt file metadata";
-    }
-    if (!what && offsets && version >= 222) {
-        int32_t grids = 0;
-        if (!scan_value(s, grids) || grids < 0 || uint64_t(grids) > (s.size - s.pos) / 36)
-            what = "truncated or corrupt grid count";
-        for (int32_t i = 0; !what && i < grids; ++i) {
-            int64_t grid_pos = 0, block_pos = 0, end_pos = 0;
-            if (!scan_string(s) || !scan_string(s) || !scan_string(s) || !scan_value(s, grid_pos) ||
-                !scan_value(s, block_pos) || !scan_value(s, end_pos))
-                what = "truncated grid descriptor";
-            else if (!(int64_t(s.pos) <= grid_pos && grid_pos <= block_pos && block_pos <= end_pos &&
-                       uint64_t(end_pos) <= s.size))
-                what = "truncated or corrupt grid (its offsets run past the end of the file)";
-            else if (i + 1 < grids && !scan_skip(s, uint64_t(end_pos) - s.pos))
-                what = "truncated grid";
-        }
-    }
-    std::fclose(f);
-    if (what)
-        return skin_error(ctx, SKIN_ERR_BAD_INPUT, "%s: %s", path, what);
-    return SKIN_OK;
 }
 
 } // namespace
@@ -728,7 +645,7 @@ extern "C" skin_result_t skin_vdb_set_read(skin_context_t *ctx, const char *path
         openvdb::initialize();
         if (!std::ifstream(path, std::ios::binary))
             return skin_error(ctx, SKIN_ERR_NOT_FOUND, "%s: no such file", path);
-        skin_result_t scanned = vdb_prescan(ctx, path);
+        skin_result_t scanned = skin_vdb_scan_file(ctx, path);
         if (scanned != SKIN_OK)
             return scanned;
         openvdb::io::File file(path);
@@ -892,10 +809,10 @@ namespace {
 skin_result_t describe_file(skin_context_t *ctx, const char *path, skin_grid_file_t *desc)
 {
     try {
-        skin_result_t scanned = vdb_prescan(ctx, path);
+        openvdb::initialize();
+        skin_result_t scanned = skin_vdb_scan_file(ctx, path);
         if (scanned != SKIN_OK)
             return scanned;
-        openvdb::initialize();
         openvdb::io::File file(path);
         file.open(false);
         desc->format = SKIN_GRID_FORMAT_VDB;

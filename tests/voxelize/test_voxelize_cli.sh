@@ -158,4 +158,26 @@ expect_error 2 "unknown option" -- voxelize --bogus
 expect_error 2 "no such file" -- info "$TMP/none.vdb"
 expect_error 2 "expected one file" -- info
 
+# ------------------------------------------------------------ the .vdb walk before OpenVDB reads
+# Files OpenVDB itself wrote (vdb_tool: zip, blosc with half floats, mask compression only,
+# a vec3s grid, a stream without grid offsets, two grids, one translated) pass the walk
+# and are read; corrupt sizes are refused in one line before OpenVDB allocates by them.
+VDB="$SRC/tests/fuzz/corpus/vdb"
+for f in zip_vdb:1 blosc_half_vdb:1 active_vdb:1 vec3s_half_vdb:1 stream_vdb:1 two_grids_vdb:2 tetra_vdb:4; do
+  name="${f%%:*}" grids="${f##*:}"
+  "$BIN" info "$VDB/$name" >"$TMP/stdout" 2>"$TMP/stderr" && grep -q "OpenVDB 10.0/224, $grids grid" "$TMP/stdout" && ok \
+    || bad "info $name: $(cat "$TMP/stderr" "$TMP/stdout" | head -3)"
+done
+expect_error 2 "hemoglobin': a blosc chunk states 576460752307601408 bytes, 47839 are left" -- info "$VDB/regress_vdb_blosc_chunk_size_huge_2"
+expect_error 2 "sdf': an uncompressed blosc chunk states 0 bytes where 40 belong" -- edit "$VDB/regress_vdb_blosc_chunk_size_huge" --tan 1 -o "$TMP/out/x.vdb"
+head -c 9000 "$VDB/zip_vdb" >"$TMP/short.vdb"
+expect_error 2 "short.vdb: grid 'sphere': corrupt offsets" -- info "$TMP/short.vdb"
+python3 - "$VDB/zip_vdb" "$TMP/old.vdb" <<'PY'
+import struct, sys
+b = bytearray(open(sys.argv[1], "rb").read())
+b[8:12] = struct.pack("<I", 221)  # the file format version
+open(sys.argv[2], "wb").write(b)
+PY
+expect_error 2 "old.vdb: OpenVDB file format 221; skinvdb reads formats 222-224" -- info "$TMP/old.vdb"
+
 skin_summary
