@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Fuzz the loaders with libFuzzer (clang, AddressSanitizer + UndefinedBehaviorSanitizer).
 #   tools/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     (default 60 s; all targets)
-# Targets: scene (JSON), mesh (OBJ/PLY/OFF), nvdb (NanoVDB grids), image (PNG/EXR/JPEG),
-# lut (.lut tables), exr (coefficient textures, attributes, partial renders), envmap
-# (environment maps), vdb (OpenVDB through the pre-scan), sidecar (.nvdb.json), mlp (MLP
-# weights). Seeds: tests/fuzz/corpus/<target>/ (+ generated NanoVDB grids).
+# Targets: scene (JSON), mesh (OBJ/PLY/OFF), mtl (the material library an OBJ names), nvdb
+# (NanoVDB grids), image (PNG/EXR/JPEG), lut (.lut tables), exr (coefficient textures,
+# attributes, partial renders), envmap (environment maps), vdb (OpenVDB through the walk of
+# the file), sidecar (.nvdb.json, as `info` and the ink band read it), mlp (MLP weights).
+# Seeds: tests/fuzz/corpus/<target>/ (+ generated NanoVDB grids).
 # New inputs go to build-fuzz/corpus/<target>/; a crash leaves build-fuzz/crash-* and
 # fails the run — fix it and add the input to tests/fuzz/corpus/<target>/ as a regression.
 # After a campaign, keep what it found (a minimal set: libFuzzer's -merge=1):
@@ -14,7 +15,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(scene mesh nvdb image lut exr envmap vdb sidecar mlp)
+[ ${#targets[@]} -eq 0 ] && targets=(scene mesh mtl nvdb image lut exr envmap vdb sidecar mlp)
 merge=0
 [ "$seconds" = merge ] && merge=1 && seconds=0
 build=build-fuzz
@@ -66,7 +67,7 @@ for t in "${present[@]}"; do
   runs=-1
   if [ "${SKIN_FUZZ_RUNS:-0}" = 1 ]; then
     case "$t" in
-      scene | lut) runs=100000 ;; mesh | sidecar | mlp) runs=20000 ;; nvdb) runs=200 ;;
+      scene | lut) runs=100000 ;; mesh | sidecar | mlp) runs=20000 ;; mtl) runs=5000 ;; nvdb) runs=200 ;;
       image | vdb) runs=100 ;; exr | envmap) runs=30 ;; # OpenImageIO: 0.1-0.3 s an input
     esac
   fi

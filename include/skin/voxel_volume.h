@@ -59,6 +59,10 @@ skin_voxel_params_t skin_voxel_params_default(void);
 skin_result_t skin_voxel_volume_create(skin_context_t *ctx, const char *name, const skin_nvdb_grids_t *grids,
                                        const skin_voxel_params_t *params, skin_voxel_volume_t **out);
 
+/* The ink band [*min_mm, *max_mm] from the sidecar "<name>.json" (what create reads when
+ * params leave it NaN; create then checks 0 <= a < b <= 100 mm and the sdf's reach). */
+skin_result_t skin_voxel_ink_band_read(skin_context_t *ctx, const char *name, double *min_mm, double *max_mm);
+
 /* Free a volume (NULL is fine); *volume becomes NULL. */
 void skin_voxel_volume_destroy(skin_voxel_volume_t **volume);
 

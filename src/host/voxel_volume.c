@@ -286,7 +286,7 @@ static skin_result_t builder_bind(skin_context_t *ctx, const char *name, const s
 }
 
 /* The ink band from the sidecar "<name>.json" (keys ink_depth_min_mm, ink_depth_max_mm). */
-static skin_result_t ink_band_from_sidecar(skin_context_t *ctx, const char *name, double *a, double *b)
+skin_result_t skin_voxel_ink_band_read(skin_context_t *ctx, const char *name, double *a, double *b)
 {
     char path[4200];
     if (snprintf(path, sizeof path, "%s.json", name) >= (int)sizeof path)
@@ -323,7 +323,7 @@ static skin_result_t builder_ink(skin_context_t *ctx, const char *name, const sk
         return SKIN_OK;
     double a = p->ink_depth_min_mm, d = p->ink_depth_max_mm;
     if (isnan(a) || isnan(d)) {
-        skin_result_t rc = ink_band_from_sidecar(ctx, name, &a, &d);
+        skin_result_t rc = skin_voxel_ink_band_read(ctx, name, &a, &d);
         if (rc != SKIN_OK)
             return rc;
     }

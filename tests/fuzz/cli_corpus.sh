@@ -110,6 +110,11 @@ for f in "${files[@]}"; do
       need_coef
       run "$f" voxelize --mesh "$m" --coefficients "$GOOD/coef.exr" --voxel-mm 0.5 --dermis-depth-mm 0.5 \
         -o "$OUT/v.vdb" ;;
+    mtl)
+      cp "$f" "$TMP/in/cube.mtl"
+      { echo "mtllib cube.mtl"; echo "usemtl skin"; skin_cube_obj; } >"$TMP/in/cube.obj"
+      scene "{\"type\": \"skin\", \"mesh\": \"$TMP/in/cube.obj\"}" >"$TMP/scene.json"
+      run "$f" render "$TMP/scene.json" "${RENDER[@]}" ;;
     nvdb)
       run "$f" info "$f"
       cp "$f" "$TMP/in/grid.nvdb"
