@@ -72,9 +72,13 @@ need_nvdb() {
 }
 
 # Every file, except that the image kinds (each run pays OpenImageIO's 0.25 s start-up, about
-# 1 s under the sanitizers) give the binary their named seeds and regress_* inputs and at
-# most 16 of the merged campaign finds (every k-th, by name), and meshes (800 finds) at most
-# 48 — fuzz_replay_<target> reads all of them in-process. SKIN_FUZZ_CLI_ALL=1: every file.
+# 1 s under the sanitizers) give the binary their named seeds and regress_* inputs and 16 of
+# the merged campaign finds, .vdb files (two runs each) 8, and meshes (750 finds, two runs
+# each) 48 — every k-th find by
+# name from an offset that rotates with the source tree (its git tree hash, mod k): a given
+# tree always runs the same files, so a failure reproduces, and k trees in turn run every
+# find. fuzz_replay_<target> reads all of them in-process on every run.
+# SKIN_FUZZ_CLI_ALL=1: every file; SKIN_FUZZ_CLI_OFFSET=n: that offset.
 files=()
 found=()
 for f in "$CORPUS"/*; do
@@ -84,10 +88,18 @@ done
 stride=1
 case "$TARGET" in
   image | exr | envmap) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 15) / 16 )) ;;
-  mesh) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 47) / 48 )) ;; # 800 finds, two runs each
+  vdb) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 7) / 8 )) ;;
+  mesh) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 47) / 48 )) ;;
 esac
 [ "$stride" -ge 1 ] || stride=1
-for ((j = 0; j < ${#found[@]}; j += stride)); do files+=("${found[$j]}"); done
+offset="${SKIN_FUZZ_CLI_OFFSET:-}"
+if [ -z "$offset" ]; then
+  tree=$(git -C "$HERE" rev-parse 'HEAD^{tree}' 2>/dev/null || echo 0)
+  offset=$(( 16#${tree:0:7} ))
+fi
+offset=$(( offset % stride ))
+[ "$stride" -gt 1 ] && echo "fuzz_cli_$TARGET: 1 in $stride of ${#found[@]} finds, from number $offset (SKIN_FUZZ_CLI_OFFSET)"
+for ((j = offset; j < ${#found[@]}; j += stride)); do files+=("${found[$j]}"); done
 if [ "$TARGET" = nvdb ] && [ -n "$MAKE_NVDB" ]; then
   mkdir -p "$TMP/seeds"
   "$MAKE_NVDB" "$TMP/seeds" >/dev/null || bad "make_nvdb failed"
