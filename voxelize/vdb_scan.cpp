@@ -98,7 +98,7 @@ class walker {
     void bytes(void *dst, uint64_t n, const char *what)
     {
         if (n > left())
-            fail("truncated: %s needs %" PRIu64 " bytes, %" PRIu64 " are left", what, n, left());
+            fail("truncated or corrupt: %s needs %" PRIu64 " bytes, %" PRIu64 " are left", what, n, left());
         if (std::fread(dst, 1, size_t(n), f_) != size_t(n))
             fail("read error in %s", what);
         pos_ += n;
@@ -107,7 +107,7 @@ class walker {
     void skip(uint64_t n, const char *what)
     {
         if (n > left())
-            fail("truncated: %s needs %" PRIu64 " bytes, %" PRIu64 " are left", what, n, left());
+            fail("truncated or corrupt: %s needs %" PRIu64 " bytes, %" PRIu64 " are left", what, n, left());
         pos_ += n;
         if (fseeko(f_, off_t(pos_), SEEK_SET) != 0)
             fail("seek error in %s", what);
@@ -219,8 +219,8 @@ void walker::walk_file()
         }
         if (!(int64_t(pos_) <= grid_pos && grid_pos <= end_pos && uint64_t(end_pos) <= size_ &&
               (instance || (grid_pos <= block_pos && block_pos <= end_pos))))
-            fail("corrupt offsets (grid %" PRId64 ", buffers %" PRId64 ", end %" PRId64 " in a file of %" PRIu64
-                 " bytes)",
+            fail("truncated or corrupt: its offsets (grid %" PRId64 ", buffers %" PRId64 ", end %" PRId64
+                 ") do not fit in order in the file's %" PRIu64 " bytes",
                  grid_pos, block_pos, end_pos, size_);
         seek_span(uint64_t(grid_pos), uint64_t(end_pos));
         const uint64_t span[2] = {uint64_t(block_pos), uint64_t(end_pos)};

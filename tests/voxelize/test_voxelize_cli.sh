@@ -171,7 +171,7 @@ done
 expect_error 2 "hemoglobin': a blosc chunk states 576460752307601408 bytes, 47839 are left" -- info "$VDB/regress_vdb_blosc_chunk_size_huge_2"
 expect_error 2 "sdf': an uncompressed blosc chunk states 0 bytes where 40 belong" -- edit "$VDB/regress_vdb_blosc_chunk_size_huge" --tan 1 -o "$TMP/out/x.vdb"
 head -c 9000 "$VDB/zip_vdb" >"$TMP/short.vdb"
-expect_error 2 "short.vdb: grid 'sphere': corrupt offsets" -- info "$TMP/short.vdb"
+expect_error 2 "short.vdb: grid 'sphere': truncated or corrupt: its offsets" -- info "$TMP/short.vdb"
 python3 - "$VDB/zip_vdb" "$TMP/old.vdb" <<'PY'
 import struct, sys
 b = bytearray(open(sys.argv[1], "rb").read())
