@@ -134,6 +134,8 @@ add_library(skin_lut STATIC
   lut/lut_eval.c
   lut/lut_invert.c
   lut/lut_joint.c
+  lut/lut_gamut.c
+  lut/lut_uncertainty.c
   lut/guided_filter.c
   lut/colour.c
   lut/mlp.c

@@ -88,7 +88,7 @@ static double sample_residual(skin_context_t *ctx, const skin_lut_t *lut, const 
     skin_context_t quiet = *ctx;
     quiet.progress = NULL;
     skin_lut_invert_stats_t st;
-    if (skin_lut_invert_image(&quiet, lut, &q, count, 1, scaled, coef, res, &st) != SKIN_OK)
+    if (skin_lut_invert_image(&quiet, lut, &q, count, 1, scaled, coef, res, NULL, &st) != SKIN_OK)
         return INFINITY;
     return st.mean_residual;
 }
@@ -166,16 +166,21 @@ static skin_result_t describe(skin_context_t *ctx, skin_image_t *out, const char
 
 skin_result_t skin_lut_invert_albedo(skin_context_t *ctx, const skin_lut_t *lut, const char *lut_name,
                                      const skin_lut_invert_params_t *params, const char *albedo_path,
-                                     skin_image_t *coef, skin_image_t *residual, skin_lut_invert_stats_t *stats)
+                                     skin_image_t *coef, skin_image_t *residual, skin_image_t *gamut,
+                                     skin_lut_invert_stats_t *stats)
 {
     memset(coef, 0, sizeof *coef);
     if (residual)
         memset(residual, 0, sizeof *residual);
+    if (gamut)
+        memset(gamut, 0, sizeof *gamut);
+    unsigned char *codes = NULL;
     int width = 0, height = 0;
     float *rgb = NULL, *values = NULL, *res = NULL;
     skin_result_t r = read_albedo(ctx, albedo_path, &width, &height, &rgb);
     size_t n = (size_t)width * (size_t)height;
-    if (r == SKIN_OK && (!(values = malloc(3 * n * sizeof *values)) || !(res = malloc(n * sizeof *res))))
+    if (r == SKIN_OK && (!(values = malloc(3 * n * sizeof *values)) || !(res = malloc(n * sizeof *res)) ||
+                         !(codes = malloc(n))))
         r = skin_error(ctx, SKIN_ERR_NOMEM, "%s: out of memory", albedo_path);
     double scale = params->albedo_scale;
     if (r == SKIN_OK && scale == 0.0)
@@ -184,7 +189,7 @@ skin_result_t skin_lut_invert_albedo(skin_context_t *ctx, const skin_lut_t *lut,
         for (size_t i = 0; i < 3 * n; ++i)
             rgb[i] = (float)(rgb[i] * scale);
     if (r == SKIN_OK)
-        r = skin_lut_invert_image(ctx, lut, params, width, height, rgb, values, res, stats);
+        r = skin_lut_invert_image(ctx, lut, params, width, height, rgb, values, res, codes, stats);
     if (r == SKIN_OK)
         stats->albedo_scale = scale;
     static const char *const names[3] = {SKIN_IMAGE_CHANNEL_MELANIN, SKIN_IMAGE_CHANNEL_BLEND,
@@ -198,10 +203,16 @@ skin_result_t skin_lut_invert_albedo(skin_context_t *ctx, const skin_lut_t *lut,
     static const char *const residual_name[1] = {"dE00"};
     if (r == SKIN_OK && residual && (r = skin_image_create(ctx, residual, width, height, 1, residual_name)) == SKIN_OK)
         memcpy(residual->pixels, res, n * sizeof *res);
+    static const char *const gamut_name[1] = {"gamut"};
+    if (r == SKIN_OK && gamut && (r = skin_image_create(ctx, gamut, width, height, 1, gamut_name)) == SKIN_OK)
+        for (size_t i = 0; i < n; ++i)
+            gamut->pixels[i] = (float)codes[i];
     if (r != SKIN_OK) {
         skin_image_destroy(coef);
         skin_image_destroy(residual);
+        skin_image_destroy(gamut);
     }
+    free(codes);
     free(rgb);
     free(values);
     free(res);

@@ -646,7 +646,7 @@ static skin_result_t smooth_guided(skin_context_t *ctx, const skin_lut_t *lut, c
 
 skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, const skin_lut_invert_params_t *p,
                                     int width, int height, const float *rgb, float *coef, float *residual,
-                                    skin_lut_invert_stats_t *stats)
+                                    unsigned char *gamut, skin_lut_invert_stats_t *stats)
 {
     double t0 = skin_seconds();
     skin_result_t r = skin_lut_invert_validate(ctx, p);
@@ -660,11 +660,15 @@ skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, 
             return skin_error(ctx, SKIN_ERR_BAD_VALUE, "albedo: texel (%zu, %zu) is not finite",
                               (i / 3) % (size_t)width, (i / 3) / (size_t)width);
     float *own_residual = NULL;
-    if (!residual) {
-        own_residual = malloc(count * sizeof *own_residual);
-        if (!own_residual)
-            return skin_error(ctx, SKIN_ERR_NOMEM, "albedo: out of memory for the residual map");
-        residual = own_residual;
+    unsigned char *own_gamut = NULL;
+    if (!residual)
+        residual = own_residual = malloc(count * sizeof *own_residual);
+    if (!gamut)
+        gamut = own_gamut = malloc(count);
+    if (!residual || !gamut) {
+        free(own_residual);
+        free(own_gamut);
+        return skin_error(ctx, SKIN_ERR_NOMEM, "albedo: out of memory for the residual map");
     }
     skin_lut_inverse_t inv;
     colour_set_t set = {0};
@@ -702,6 +706,12 @@ skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, 
         if (r == SKIN_OK && per_texel)
             residual_of(lut, p->threads, count, rgb, NULL, coef, residual);
     }
+    size_t filled = 0;
+    if (r == SKIN_OK && p->method != SKIN_LUT_INVERT_NEAREST)
+        r = skin_lut_gamut_fallback(ctx, lut, p->gamut_threshold, width, height, rgb, coef, residual, gamut, &filled);
+    else if (r == SKIN_OK)
+        for (size_t i = 0; i < count; ++i)
+            gamut[i] = residual[i] <= p->gamut_threshold ? SKIN_LUT_GAMUT_IN : SKIN_LUT_GAMUT_NEAREST;
     size_t colours = set.count;
     colour_set_destroy(&set);
     free(colour_coef);
@@ -711,6 +721,7 @@ skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, 
             memset(stats, 0, sizeof *stats);
             stats->texels = count;
             stats->colours = colours;
+            stats->filled = filled;
             double sum = 0.0, sum_in = 0.0;
             for (size_t i = 0; i < count; ++i) {
                 double d = residual[i];
@@ -728,5 +739,6 @@ skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, 
         }
     }
     free(own_residual);
+    free(own_gamut);
     return r;
 }

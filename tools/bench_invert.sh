@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# bench_invert.sh — albedo inversion: fast vs nearest vs mlp on a 2048² albedo (issue 7).
+# bench_invert.sh — albedo inversion: joint (the default) vs fast vs nearest vs mlp on a 2048² albedo
+# (issues 7, 14).
 # Usage: tools/bench_invert.sh [BUILD_DIR] [LUT]   (defaults: build, out/bench/skin.lut, built if absent)
 # Prints time per method on the bundled head albedo upscaled to 2048² (oiiotool), PSNR vs truth on a
 # synthetic coefficient map decoded with `lut forward`, and the paper's figures beside them.
@@ -25,7 +26,7 @@ oiiotool --pattern fill:topleft=0.02,0.3,0.02:topright=0.14,0.3,0.02:bottomleft=
 "$bin" lut forward --lut "$lut" "$out/truth.exr" -o "$out/truth_albedo.exr" >/dev/null
 
 printf '%-8s %12s %12s %10s %10s %10s\n' method "2048² (s)" "colours" "PSNR Cm" "PSNR βm" "PSNR Ch"
-for m in fast nearest mlp; do
+for m in joint fast nearest mlp; do
   if [ "$m" = nearest ]; then
     s=$("$bin" lut invert --lut "$lut" "$out/head256.png" -o "$out/c_$m.exr" --method $m --json | field seconds)
     t=$(python3 -c "print(f'{$s*64:.1f}*')")

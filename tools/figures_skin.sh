@@ -87,7 +87,8 @@ image_panel() {
 }
 
 echo "== figures_skin: invert $albedo through $lut"
-"$bin" lut invert --lut "$lut" "$albedo" -o "$work/coef.exr" --residual "$work/residual.exr" --json >"$work/invert.json"
+"$bin" lut invert --lut "$lut" "$albedo" -o "$work/coef.exr" --residual "$work/residual.exr" \
+  --gamut-mask "$work/gamut.exr" --uncertainty "$work/uncertainty.exr" --json >"$work/invert.json"
 "$bin" lut forward --lut "$lut" "$work/coef.exr" -o "$work/decoded.png"
 
 # ------------------------------------------------------------ Fig. 8: the maps
@@ -98,10 +99,28 @@ false_colour_panel "$work/coef.exr" melanin "$m_max" viridis "melanin Cm" "$work
 false_colour_panel "$work/coef.exr" blend "$b_max" viridis "blend (eumelanin share)" "$work/fig8_blend.png"
 false_colour_panel "$work/coef.exr" hemoglobin "$h_max" viridis "hemoglobin Ch" "$work/fig8_hemoglobin.png"
 oiiotool "$work/fig8_melanin.png" "$work/fig8_blend.png" "$work/fig8_hemoglobin.png" --mosaic:pad=8 3x1 -o "$out/fig8.png"
+# tv IMAGE CHANNELS: total variation per texel, mean |dI/dx| + |dI/dy| averaged over the channels.
+tv() {
+  local img="$1" chs="$2" w h
+  read -r w h < <(oiiotool --info "$img" | sed -n 's/.*: *\([0-9]*\) x *\([0-9]*\),.*/\1 \2/p')
+  local n; n=$(echo "$chs" | tr ',' ' ' | wc -w)
+  local dx dy
+  dx=$(oiiotool "$img" --ch "$chs" --cut "$((w - 1))x${h}+1+0" --origin +0+0 "$img" --ch "$chs" --cut "$((w - 1))x${h}+0+0" \
+    --sub --abs --printstats 2>/dev/null | sed -n 's/.*Stats Avg: *\([^(]*\).*/\1/p')
+  dy=$(oiiotool "$img" --ch "$chs" --cut "${w}x$((h - 1))+0+1" --origin +0+0 "$img" --ch "$chs" --cut "${w}x$((h - 1))+0+0" \
+    --sub --abs --printstats 2>/dev/null | sed -n 's/.*Stats Avg: *\([^(]*\).*/\1/p')
+  python3 -c "import sys; a = [float(v) for v in '$dx'.split()]; b = [float(v) for v in '$dy'.split()]; print(f'{(sum(a) + sum(b)) / $n:.5f}')"
+}
+oiiotool "$albedo" --ch R,G,B --colorconvert sRGB linear -d float -o "$work/albedo_linear.exr"
+tv_blend=$(tv "$work/coef.exr" blend)
+tv_albedo=$(tv "$work/albedo_linear.exr" R,G,B)
+tv_ok=$(python3 -c "print('within' if $tv_blend <= 2 * $tv_albedo else 'NOT within')")
 cat >"$out/fig8.txt" <<EOF
 Fig. 8 — biophysical maps of the bundled head recovered from its albedo by \`skinvdb lut invert\`
 (method and timing in skin/invert.json), false colour, scale 0..max: Cm 0..$m_max, blend 0..$b_max, Ch 0..$h_max
-(scales: mean + 4 standard deviations; out-of-gamut texels sit at the axes' ends and saturate).
+(scales: mean + 4 standard deviations; out-of-gamut texels at an axis' upper end are filled from
+neighbouring skin, see skin/gamut.exr). Total variation per texel: blend $tv_blend, the linear albedo
+$tv_albedo (mean over R, G, B): the blend map's is $tv_ok twice the albedo's.
 Table: $lut.
 EOF
 
@@ -115,7 +134,8 @@ python3 - "$work/invert.json" >"$out/fig9.txt" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 print("Fig. 9 — the albedo, the albedo decoded from the recovered maps (lut forward), and their CIEDE2000 per texel.")
-print(f"method {d['method']}: {d['texels']} texels, {d['out_of_gamut']} out of gamut (dE00 > 1); "
+print(f"method {d['method']}: {d['texels']} texels, {d['out_of_gamut']} out of gamut (dE00 > 1), "
+      f"{d['filled']} of them filled from neighbouring skin; "
       f"mean dE00 {d['mean_residual_de00']:.3f}, over in-gamut texels {d['mean_residual_in_gamut_de00']:.3f}, "
       f"max {d['max_residual_de00']:.2f}; {d['seconds']:.2f} s")
 PY

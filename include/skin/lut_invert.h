@@ -95,6 +95,7 @@ typedef struct skin_lut_invert_stats {
     double mean_residual;    /* mean ΔE00 over all texels */
     double max_residual;
     double mean_residual_in_gamut; /* mean ΔE00 over the texels not out of gamut */
+    size_t filled;           /* out-of-gamut texels at an axis end, filled from neighbouring skin */
     double seconds;          /* wall time of the inversion (and smoothing) */
     double albedo_scale;     /* skin_lut_invert_albedo: the scale applied (1: none) */
 } skin_lut_invert_stats_t;
@@ -145,28 +146,57 @@ size_t skin_lut_invert_texel_nearest(const skin_lut_inverse_t *inv, const double
 /*
  * Invert an image: rgb holds width × height interleaved linear R, G, B (finite; the
  * caller rejects NaN); coef receives width × height × 3 (melanin, blend, hemoglobin);
- * residual (may be NULL) width × height ΔE00. Progress through ctx->progress; honours
+ * residual (may be NULL) width × height ΔE00; gamut (may be NULL) width × height codes of
+ * skin_lut_gamut_fallback, which every method but nearest applies. Progress through ctx->progress; honours
  * ctx->interrupted (SKIN_ERR_INTERRUPTED). Errors: bad params, SKIN_ERR_NOMEM,
  * SKIN_ERR_BAD_VALUE for a non-finite texel ("albedo: texel (x, y) is not finite").
  */
 skin_result_t skin_lut_invert_image(skin_context_t *ctx, const skin_lut_t *lut, const skin_lut_invert_params_t *params,
                                     int width, int height, const float *rgb, float *coef, float *residual,
-                                    skin_lut_invert_stats_t *stats);
+                                    unsigned char *gamut, skin_lut_invert_stats_t *stats);
 
 /*
  * Read an albedo file (PNG/JPEG decoded from sRGB, EXR linear; channels R, G, B by name,
  * all finite) and invert it into `coef`: a coefficient image (melanin, blend, hemoglobin)
  * whose attributes name the table (`lut_name`), method, smoothing and albedo. `residual`
- * (may be NULL) receives a one-channel "dE00" image. Both are zeroed on failure.
+ * (may be NULL) receives a one-channel "dE00" image, `gamut` (may be NULL) a one-channel
+ * "gamut" image of the codes below (0, 1, 2). All are zeroed on failure.
  */
 skin_result_t skin_lut_invert_albedo(skin_context_t *ctx, const skin_lut_t *lut, const char *lut_name,
                                      const skin_lut_invert_params_t *params, const char *albedo_path,
-                                     skin_image_t *coef, skin_image_t *residual, skin_lut_invert_stats_t *stats);
+                                     skin_image_t *coef, skin_image_t *residual, skin_image_t *gamut,
+                                     skin_lut_invert_stats_t *stats);
 
 /* Forward an image: coef (width × height × 3: melanin, blend, hemoglobin) → rgb (× 3,
  * linear). Non-finite coefficients: SKIN_ERR_BAD_VALUE naming the texel. */
 skin_result_t skin_lut_forward_image(skin_context_t *ctx, const skin_lut_t *lut, int width, int height,
                                      const float *coef, float *rgb);
+
+/* ---------------------------------------------------------------- out of gamut, uncertainty */
+
+/* Gamut codes per texel (lut_gamut.c). "At the upper end": within this fraction of the span. */
+#define SKIN_LUT_GAMUT_END 0.01
+enum {
+    SKIN_LUT_GAMUT_IN = 0,      /* residual <= the gamut threshold */
+    SKIN_LUT_GAMUT_NEAREST = 1, /* out of gamut: the nearest skin the model makes (with the prior) */
+    SKIN_LUT_GAMUT_FILLED = 2   /* out of gamut with Cm or Ch at its axis' upper end: filled from neighbouring skin */
+};
+
+/* Classify every texel by its residual (ΔE00) against `threshold` and fill the texels
+ * whose melanin or hemoglobin sits at the upper end of its axis from neighbouring texels
+ * (push-pull); their residual is recomputed. *filled counts them. With no texel to take
+ * from, nothing is filled. Errors: NOMEM. */
+skin_result_t skin_lut_gamut_fallback(skin_context_t *ctx, const skin_lut_t *lut, double threshold, int width,
+                                      int height, const float *rgb, float *coef, float *residual,
+                                      unsigned char *gamut, size_t *filled);
+
+/* Per texel, how far each coefficient can move (the others following) while the colour
+ * stays within ΔE00 SKIN_LUT_UNCERTAINTY_DE, linearised; at most the axis' span
+ * (lut_uncertainty.c). out: width × height × 3 (melanin, blend, hemoglobin). */
+#define SKIN_LUT_UNCERTAINTY_DE 0.5
+void skin_lut_uncertainty_texel(const skin_lut_t *lut, const double coef[3], double half_width[3]);
+void skin_lut_uncertainty_image(const skin_lut_t *lut, int width, int height, const float *coef, float *out,
+                                int threads);
 
 /* The joint refinement (lut_joint.c): coef (width × height × 3 values) holds per-texel
  * starts (the fast method's answers) and receives the joint answer: blend from a smooth

@@ -27,7 +27,8 @@ const char skin_cmd_lut_invert_usage[] =
     "                          [--mlp weights.bin] [--residual r.exr] [--gamut-threshold dE]\n"
     "                          [--blend-prior B] [--blend-weight W] [--iterations N]\n"
     "                          [--blend-cells N] [--blend-smooth S] [--field-weight W]\n"
-    "                          [--field-iterations N] [--threads N] [--json]\n"
+    "                          [--field-iterations N] [--gamut-mask m.exr] [--uncertainty u.exr]\n"
+    "                          [--threads N] [--json]\n"
     "\n"
     "Per-texel melanin Cm, blend (eumelanin share) and hemoglobin Ch from an albedo: sRGB PNG/JPG\n"
     "are decoded to linear, EXR is read as linear (channels R, G, B by name). Output: an EXR with\n"
@@ -47,10 +48,16 @@ const char skin_cmd_lut_invert_usage[] =
     "  mlp             a trained per-texel network (lut train-mlp; default weights: the shipped\n"
     "                  lut/skin_mlp.bin), then the guided filter\n"
     "--smooth guided: He et al.'s guided filter of the maps with the albedo as guide (default\n"
-    "for mlp; none otherwise). Out-of-gamut texels get the closest in-gamut answer\n"
-    "(least dE76); texels whose final residual (CIEDE2000) exceeds --gamut-threshold (1.0)\n"
-    "are counted. --residual writes the dE00 per texel. --json: texels, colours,\n"
-    "out_of_gamut, mean/max residual, seconds, albedo_scale.\n"
+    "for mlp; none otherwise). Texels whose residual (CIEDE2000 of the decoded answer)\n"
+    "exceeds --gamut-threshold (1.0) are out of gamut (hair, stubble, baked shadows): they\n"
+    "keep the nearest skin the model makes (with the method's prior), except where that\n"
+    "answer has Cm or Ch at the upper end of its axis: those are filled from neighbouring skin\n"
+    "(push-pull; not for nearest, the paper's baseline). --gamut-mask writes channel 'gamut'\n"
+    "per texel: 0 in gamut, 1 nearest skin kept, 2 filled. --residual writes the dE00 per\n"
+    "texel. --uncertainty writes, per texel and coefficient (channels melanin, blend,\n"
+    "hemoglobin), how far it can move, the others following, while the decoded colour stays\n"
+    "within dE00 0.5 (linearised; at most the axis' span): large where the maps are guesses.\n"
+    "--json: texels, colours, out_of_gamut, filled, mean/max residual, seconds, albedo_scale.\n"
     "--albedo-scale auto|F: a scanned albedo's exposure is arbitrary (the bundled head's is\n"
     "brighter than any skin the slab reflects), so it is multiplied by F first; auto (the\n"
     "default) takes the F in [0.2, 2] nearest 1 whose mean dE00 is within 0.02 of the best\n"
@@ -102,7 +109,7 @@ static skin_result_t make_output(skin_cli_t *cli, int width, int height, const c
 int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
 {
     const char *lut_path = NULL, *output = NULL, *method = NULL, *smooth = NULL, *mlp_path = NULL,
-               *residual_path = NULL, *albedo_scale = "auto";
+               *residual_path = NULL, *albedo_scale = "auto", *mask_path = NULL, *uncertainty_path = NULL;
     skin_lut_invert_params_t p = skin_lut_invert_params_default();
     long long iterations = p.iterations, threads = 0, blend_cells = p.blend_cells, field_iterations = p.field_iterations;
     const skin_option_t options[] = {
@@ -112,6 +119,8 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
         {"--smooth", SKIN_OPT_STRING, &smooth, NULL},
         {"--mlp", SKIN_OPT_STRING, &mlp_path, NULL},
         {"--residual", SKIN_OPT_STRING, &residual_path, NULL},
+        {"--gamut-mask", SKIN_OPT_STRING, &mask_path, NULL},
+        {"--uncertainty", SKIN_OPT_STRING, &uncertainty_path, NULL},
         {"--albedo-scale", SKIN_OPT_STRING, &albedo_scale, NULL},
         {"--gamut-threshold", SKIN_OPT_DOUBLE, &p.gamut_threshold, NULL},
         {"--blend-prior", SKIN_OPT_DOUBLE, &p.blend_prior, NULL},
@@ -172,7 +181,7 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
 
     skin_lut_t lut = {0};
     skin_lut_invert_stats_t st;
-    skin_image_t out = {0}, res = {0};
+    skin_image_t out = {0}, res = {0}, mask = {0}, spread = {0};
     r = skin_lut_read(&cli->ctx, lut_path, &lut);
     if (r == SKIN_OK && p.method == SKIN_LUT_INVERT_MLP) {
         const char *weights = mlp_path ? mlp_path : SKIN_MLP_DEFAULT;
@@ -181,16 +190,32 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
             skin_note(&cli->ctx, "%s: trained on a different table than %s", weights, lut_path);
     }
     if (r == SKIN_OK)
-        r = skin_lut_invert_albedo(&cli->ctx, &lut, lut_path, &p, inputs[0], &out, residual_path ? &res : NULL, &st);
+        r = skin_lut_invert_albedo(&cli->ctx, &lut, lut_path, &p, inputs[0], &out, residual_path ? &res : NULL,
+                                   mask_path ? &mask : NULL, &st);
     if (r == SKIN_OK && st.albedo_scale != 1.0)
         skin_note(&cli->ctx, "%s: albedo scaled by %.3f to fit the table's gamut (--albedo-scale)", inputs[0],
                   st.albedo_scale);
     if (r == SKIN_OK && residual_path)
         r = skin_image_write_exr(&cli->ctx, &res, residual_path, NULL);
+    if (r == SKIN_OK && mask_path)
+        r = skin_image_write_exr(&cli->ctx, &mask, mask_path, NULL);
+    if (r == SKIN_OK && uncertainty_path) {
+        static const char *const names[3] = {SKIN_IMAGE_CHANNEL_MELANIN, SKIN_IMAGE_CHANNEL_BLEND,
+                                             SKIN_IMAGE_CHANNEL_HEMOGLOBIN};
+        r = skin_image_create(&cli->ctx, &spread, out.width, out.height, 3, names);
+        if (r == SKIN_OK) {
+            skin_lut_uncertainty_image(&lut, out.width, out.height, out.pixels, spread.pixels, p.threads);
+            r = skin_image_set_double(&cli->ctx, &spread, "skinvdb_uncertainty_de00", SKIN_LUT_UNCERTAINTY_DE);
+        }
+        if (r == SKIN_OK)
+            r = skin_image_write_exr(&cli->ctx, &spread, uncertainty_path, NULL);
+    }
     if (r == SKIN_OK)
         r = skin_image_write_exr(&cli->ctx, &out, output, NULL);
     skin_image_destroy(&out);
     skin_image_destroy(&res);
+    skin_image_destroy(&mask);
+    skin_image_destroy(&spread);
     skin_mlp_destroy(&mlp);
     skin_lut_destroy(&lut);
     if (r != SKIN_OK)
@@ -203,6 +228,7 @@ int skin_cmd_lut_invert(skin_cli_t *cli, int argc, char **argv)
         json_object_set_new(o, "texels", json_integer((json_int_t)st.texels));
         json_object_set_new(o, "colours", json_integer((json_int_t)st.colours));
         json_object_set_new(o, "out_of_gamut", json_integer((json_int_t)st.out_of_gamut));
+        json_object_set_new(o, "filled", json_integer((json_int_t)st.filled));
         json_object_set_new(o, "mean_residual_de00", json_real(st.mean_residual));
         json_object_set_new(o, "mean_residual_in_gamut_de00", json_real(st.mean_residual_in_gamut));
         json_object_set_new(o, "max_residual_de00", json_real(st.max_residual));

@@ -161,7 +161,7 @@ static int run_voxelize(skin_cli_t *cli, int argc, char **argv)
         skin_lut_invert_stats_t stats;
         rc = skin_lut_read(&cli->ctx, lut_path, &lut);
         if (rc == SKIN_OK)
-            rc = skin_lut_invert_albedo(&cli->ctx, &lut, lut_path, &invert, albedo, &coefficients, NULL, &stats);
+            rc = skin_lut_invert_albedo(&cli->ctx, &lut, lut_path, &invert, albedo, &coefficients, NULL, NULL, &stats);
         skin_lut_destroy(&lut);
         if (rc != SKIN_OK)
             return skin_cli_fail(cli, rc);

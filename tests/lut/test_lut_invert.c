@@ -125,7 +125,7 @@ static void check_method(const skin_lut_t *lut, skin_lut_invert_method_t method,
     skin_lut_invert_params_t p = skin_lut_invert_params_default();
     p.method = method;
     skin_lut_invert_stats_t st;
-    skin_result_t r = skin_lut_invert_image(&ctx, lut, &p, MAP, MAP, albedo, coef, residual, &st);
+    skin_result_t r = skin_lut_invert_image(&ctx, lut, &p, MAP, MAP, albedo, coef, residual, NULL, &st);
     if (SKIN_CHECK(r == SKIN_OK)) {
         /* the truth lies inside the table, so every texel is in its gamut: PSNR over all */
         double pm = psnr(coef, truth, residual, n, 0, INFINITY);
@@ -234,7 +234,7 @@ static void test_head_round_trip(void)
     float *residual = malloc(n * sizeof *residual);
     skin_lut_invert_params_t p = skin_lut_invert_params_default();
     skin_lut_invert_stats_t st;
-    SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, size, size, albedo, coef, residual, &st) == SKIN_OK);
+    SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, size, size, albedo, coef, residual, NULL, &st) == SKIN_OK);
     SKIN_CHECK(skin_lut_forward_image(&ctx, &lut, size, size, coef, back) == SKIN_OK);
     /* ΔE00 recomputed here from the decoded albedo, independently of the reported residual */
     double sum = 0.0;
@@ -291,7 +291,7 @@ static void test_auto_scale(void)
     skin_lut_invert_params_t p = skin_lut_invert_params_default();
     p.albedo_scale = 0.0;
     skin_lut_invert_stats_t st;
-    if (SKIN_CHECK(skin_lut_invert_albedo(&ctx, &lut, "test.lut", &p, path, &coef, NULL, &st) == SKIN_OK)) {
+    if (SKIN_CHECK(skin_lut_invert_albedo(&ctx, &lut, "test.lut", &p, path, &coef, NULL, NULL, &st) == SKIN_OK)) {
         SKIN_NOTE("auto albedo scale of a forward-made albedo: %.5f", st.albedo_scale);
         SKIN_CHECK_NEAR(st.albedo_scale, 1.0, 0.005);
     }
@@ -300,7 +300,7 @@ static void test_auto_scale(void)
     for (size_t i = 0; i < 3 * n; ++i)
         albedo.pixels[i] *= 1.6f;
     SKIN_CHECK(skin_image_write_exr(&ctx, &albedo, path, NULL) == SKIN_OK);
-    if (SKIN_CHECK(skin_lut_invert_albedo(&ctx, &lut, "test.lut", &p, path, &coef, NULL, &st) == SKIN_OK)) {
+    if (SKIN_CHECK(skin_lut_invert_albedo(&ctx, &lut, "test.lut", &p, path, &coef, NULL, NULL, &st) == SKIN_OK)) {
         SKIN_NOTE("auto albedo scale of that albedo x 1.6: %.5f (mean ΔE00 %.3f)", st.albedo_scale, st.mean_residual);
         SKIN_CHECK(st.albedo_scale < 0.9 && st.albedo_scale > 1.0 / 1.6 - 0.01);
     }
@@ -371,7 +371,7 @@ static void joint_round_trip(const skin_lut_t *lut, const skin_lut_invert_params
     skin_lut_invert_stats_t st;
     out[0] = out[1] = out[2] = -INFINITY;
     out[3] = INFINITY;
-    if (SKIN_CHECK(skin_lut_invert_image(&ctx, lut, p, size, size, albedo, coef, NULL, &st) == SKIN_OK)) {
+    if (SKIN_CHECK(skin_lut_invert_image(&ctx, lut, p, size, size, albedo, coef, NULL, NULL, &st) == SKIN_OK)) {
         float *all = malloc(n * sizeof *all);
         for (size_t i = 0; i < n; ++i)
             all[i] = 0.0f;
@@ -455,6 +455,92 @@ static void test_joint_identifiable(void)
     free_table(&lut, real);
 }
 
+/* Hair on skin: a dark block inside the skin truth is out of gamut; no out-of-gamut texel
+ * keeps Cm or Ch at the upper end of its axis (filled ones take neighbouring skin), and
+ * the mask says which texels were filled. */
+static void test_gamut_fallback(void)
+{
+    skin_lut_t lut;
+    int real;
+    if (!SKIN_CHECK(load_table(&lut, 41, 11, 41, &real)))
+        return;
+    const int size = 64;
+    size_t n = (size_t)size * size;
+    skin_context_t ctx = {0};
+    float *truth = malloc(3 * n * sizeof *truth), *albedo = malloc(3 * n * sizeof *albedo);
+    float *coef = malloc(3 * n * sizeof *coef), *residual = malloc(n * sizeof *residual);
+    unsigned char *gamut = malloc(n);
+    skin_truth(truth, size);
+    SKIN_CHECK(skin_lut_forward_image(&ctx, &lut, size, size, truth, albedo) == SKIN_OK);
+    for (int y = 20; y < 36; ++y)
+        for (int x = 20; x < 36; ++x) {
+            float *c = albedo + 3 * ((size_t)y * size + (size_t)x);
+            c[0] = 0.012f, c[1] = 0.006f, c[2] = 0.010f; /* dark purple-black stubble */
+        }
+    skin_lut_invert_params_t p = skin_lut_invert_params_default();
+    skin_lut_invert_stats_t st;
+    if (SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, size, size, albedo, coef, residual, gamut, &st) ==
+                   SKIN_OK)) {
+        size_t at_end = 0, filled = 0, out = 0, in_block_out = 0;
+        for (size_t i = 0; i < n; ++i) {
+            int x = (int)(i % (size_t)size), y = (int)(i / (size_t)size);
+            int block = x >= 20 && x < 36 && y >= 20 && y < 36;
+            out += gamut[i] != SKIN_LUT_GAMUT_IN;
+            filled += gamut[i] == SKIN_LUT_GAMUT_FILLED;
+            in_block_out += block && gamut[i] != SKIN_LUT_GAMUT_IN;
+            SKIN_CHECK((gamut[i] == SKIN_LUT_GAMUT_IN) == (residual[i] <= p.gamut_threshold));
+            if (gamut[i] != SKIN_LUT_GAMUT_IN &&
+                (coef[3 * i] >= 0.99 * lut.axis[0].hi || coef[3 * i + 2] >= 0.99 * lut.axis[2].hi))
+                ++at_end;
+        }
+        SKIN_NOTE("hair block: %zu texels out of gamut (%zu in the block of 256), %zu filled, %zu at an axis end",
+                  out, in_block_out, filled, at_end);
+        SKIN_CHECK(in_block_out == 256);
+        SKIN_CHECK(filled == st.filled && filled > 0);
+        SKIN_CHECK(at_end == 0);
+    }
+    free(truth);
+    free(albedo);
+    free(coef);
+    free(residual);
+    free(gamut);
+    free_table(&lut, real);
+}
+
+/* The uncertainty: moving one coefficient alone by its half-width changes the colour by
+ * about ΔE00 0.5 or more (the others following can only widen it); blend at Cm = 0 has no
+ * effect on colour and gets the whole axis. */
+static void test_uncertainty(void)
+{
+    skin_lut_t lut;
+    int real;
+    if (!SKIN_CHECK(load_table(&lut, 41, 11, 41, &real)))
+        return;
+    const double points[3][3] = {{0.2, 0.5, 0.05}, {0.05, 0.4, 0.02}, {0.35, 0.6, 0.08}};
+    for (int k = 0; k < 3; ++k) {
+        double w[3], base[3], lab0[3];
+        skin_lut_uncertainty_texel(&lut, points[k], w);
+        skin_lut_forward(&lut, points[k], base);
+        skin_colour_lab_from_linear(base, lab0);
+        for (int a = 0; a < 3; ++a) {
+            double c[3] = {points[k][0], points[k][1], points[k][2]}, moved[3], lab[3];
+            c[a] += w[a];
+            skin_lut_forward(&lut, c, moved);
+            skin_colour_lab_from_linear(moved, lab);
+            double de = skin_colour_ciede2000(lab0, lab);
+            SKIN_NOTE("(%.2f, %.2f, %.2f) axis %d: half-width %.4f, moved alone dE00 %.3f", c[0] - (a == 0) * w[a],
+                      c[1] - (a == 1) * w[a], c[2] - (a == 2) * w[a], a, w[a], de);
+            SKIN_CHECK(w[a] > 0.0 && w[a] <= 1.0);
+            SKIN_CHECK(w[a] >= 0.999 || de >= 0.4);
+        }
+    }
+    double none[3] = {0.0, 0.5, 0.05}, w[3];
+    skin_lut_uncertainty_texel(&lut, none, w);
+    SKIN_CHECK_NEAR(w[1], 1.0, 1e-6);
+    SKIN_CHECK(w[0] < 0.5 && w[2] < 0.5);
+    free_table(&lut, real);
+}
+
 static void test_out_of_gamut(void)
 {
     skin_lut_t lut;
@@ -467,7 +553,7 @@ static void test_out_of_gamut(void)
         skin_lut_invert_params_t p = skin_lut_invert_params_default();
         p.method = method == 0 ? SKIN_LUT_INVERT_FAST : SKIN_LUT_INVERT_NEAREST;
         skin_lut_invert_stats_t st;
-        SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, 2, 1, rgb, coef, residual, &st) == SKIN_OK);
+        SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, 2, 1, rgb, coef, residual, NULL, &st) == SKIN_OK);
         SKIN_CHECK(st.out_of_gamut == 2);
         SKIN_CHECK(residual[0] > 1.0f && isfinite(residual[0]));
         for (int k = 0; k < 6; ++k)
@@ -505,14 +591,14 @@ static void test_threads_and_bad_input(void)
         skin_lut_invert_params_t p = skin_lut_invert_params_default();
         p.smooth = smooth ? SKIN_LUT_SMOOTH_GUIDED : SKIN_LUT_SMOOTH_NONE;
         p.threads = 1;
-        SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, MAP, MAP, albedo, one, NULL, NULL) == SKIN_OK);
+        SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, MAP, MAP, albedo, one, NULL, NULL, NULL) == SKIN_OK);
         p.threads = 2;
-        SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, MAP, MAP, albedo, two, NULL, NULL) == SKIN_OK);
+        SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, MAP, MAP, albedo, two, NULL, NULL, NULL) == SKIN_OK);
         SKIN_CHECK(memcmp(one, two, 3 * n * sizeof *one) == 0);
     }
     albedo[3 * (5 * MAP + 7) + 1] = NAN;
     skin_lut_invert_params_t p = skin_lut_invert_params_default();
-    SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, MAP, MAP, albedo, one, NULL, NULL) == SKIN_ERR_BAD_VALUE);
+    SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &p, MAP, MAP, albedo, one, NULL, NULL, NULL) == SKIN_ERR_BAD_VALUE);
     SKIN_CHECK(strstr(ctx.message, "(7, 5)") != NULL);
     p.method = SKIN_LUT_INVERT_MLP; /* no weights */
     SKIN_CHECK(skin_lut_invert_validate(&ctx, &p) == SKIN_ERR_BAD_VALUE);
@@ -570,6 +656,8 @@ int main(void)
     SKIN_RUN(test_head_round_trip);
     SKIN_RUN(test_auto_scale);
     SKIN_RUN(test_out_of_gamut);
+    SKIN_RUN(test_gamut_fallback);
+    SKIN_RUN(test_uncertainty);
     SKIN_RUN(test_threads_and_bad_input);
     SKIN_RUN(test_guided_filter);
     return skin_test_finish();
