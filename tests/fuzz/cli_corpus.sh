@@ -73,11 +73,11 @@ need_nvdb() {
 
 # Every file, except that the image kinds (each run pays OpenImageIO's 0.25 s start-up, about
 # 1 s under the sanitizers) give the binary their named seeds and regress_* inputs and 16 of
-# the merged campaign finds, .vdb files (two runs each) 8, and meshes (750 finds, two runs
-# each) 48 — every k-th find by
-# name from an offset that rotates with the source tree (its git tree hash, mod k): a given
-# tree always runs the same files, so a failure reproduces, and k trees in turn run every
-# find. fuzz_replay_<target> reads all of them in-process on every run.
+# the merged campaign finds, .vdb files (two runs each) and .mtl files (a render each) 8,
+# and meshes (750 finds, two runs each) 48 — every k-th find by name from an offset that
+# rotates with the source tree (its git tree hash, mod k): a given tree always runs the
+# same files, so a failure reproduces, and k trees in turn run every find.
+# fuzz_replay_<target> reads all of them in-process on every run.
 # SKIN_FUZZ_CLI_ALL=1: every file; SKIN_FUZZ_CLI_OFFSET=n: that offset.
 files=()
 found=()
@@ -88,7 +88,7 @@ done
 stride=1
 case "$TARGET" in
   image | exr | envmap) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 15) / 16 )) ;;
-  vdb) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 7) / 8 )) ;;
+  vdb | mtl) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 7) / 8 )) ;;
   mesh) [ "${SKIN_FUZZ_CLI_ALL:-0}" = 1 ] || stride=$(( (${#found[@]} + 47) / 48 )) ;;
 esac
 [ "$stride" -ge 1 ] || stride=1
