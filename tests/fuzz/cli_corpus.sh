@@ -73,7 +73,7 @@ need_nvdb() {
 
 # Every file, except that the image kinds (each run pays OpenImageIO's 0.25 s start-up, about
 # 1 s under the sanitizers) give the binary their named seeds and regress_* inputs and 16 of
-# the merged campaign finds, .vdb files (two runs each) and .mtl files (a render each) 8,
+# the merged campaign finds, .vdb files and .mtl files (a run each) 8,
 # and meshes (750 finds, two runs each) 48 — every k-th find by name from an offset that
 # rotates with the source tree (its git tree hash, mod k): a given tree always runs the
 # same files, so a failure reproduces, and k trees in turn run every find.
@@ -107,8 +107,8 @@ if [ "$TARGET" = nvdb ] && [ -n "$MAKE_NVDB" ]; then
 fi
 [ ${#files[@]} -gt 0 ] || bad "no corpus files in $CORPUS"
 
-# Where a kind of file has several readers and each run pays OpenImageIO's 0.25 s start-up
-# (images), the files take them in turn: every file once, every reader a share.
+# Where a kind of file has several readers and each run is dear (images: OpenImageIO's 0.25 s
+# start-up; .vdb), the files take them in turn: every file once, every reader a share.
 k=0
 for f in "${files[@]}"; do
   k=$((k + 1))
@@ -154,10 +154,12 @@ for f in "${files[@]}"; do
     lut)
       run "$f" lut info "$f"
       run "$f" info "$f" ;;
-    vdb)
+    vdb) # both readers pass the same walk of the file first: each file takes one, in turn
       cp "$f" "$TMP/in/grids.vdb"
-      run "$f" info "$TMP/in/grids.vdb"
-      run "$f" edit "$TMP/in/grids.vdb" --tan 2 -o "$OUT/e.vdb" ;;
+      case $((k % 2)) in
+        0) run "$f" info "$TMP/in/grids.vdb" ;;
+        1) run "$f" edit "$TMP/in/grids.vdb" --tan 2 -o "$OUT/e.vdb" ;;
+      esac ;;
     sidecar)
       need_nvdb
       cp "$GOOD/cube.nvdb" "$TMP/in/grids.nvdb"
