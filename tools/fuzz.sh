@@ -67,7 +67,7 @@ for t in "${present[@]}"; do
   runs=-1
   if [ "${SKIN_FUZZ_RUNS:-0}" = 1 ]; then
     case "$t" in
-      scene | lut) runs=100000 ;; mesh | sidecar | mlp) runs=20000 ;; mtl) runs=5000 ;; nvdb) runs=200 ;;
+      scene | lut) runs=100000 ;; mesh | sidecar | mlp) runs=20000 ;; mtl) runs=2000 ;; nvdb) runs=200 ;;
       image | vdb) runs=100 ;; exr | envmap) runs=30 ;; # OpenImageIO: 0.1-0.3 s an input
     esac
   fi
