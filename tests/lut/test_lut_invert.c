@@ -19,7 +19,9 @@
  *     noise); the floors fail for a weakened solver (no field steps: blend at the prior;
  *     the per-texel fast fit with noise: blend 22-25 dB);
  *   - round trip on the bundled head's real albedo (downsampled): invert → forward has
- *     mean CIEDE2000 < 1 over the in-gamut texels;
+ *     mean CIEDE2000 < 1 over the in-gamut texels (by construction), and the joint default's
+ *     mean over all texels is within 0.4 of the per-texel fast fit's, with at least 80 %
+ *     of its in-gamut texels;
  *   - the auto albedo scale gives an albedo made by forward back at 1 (±0.5 %), and one
  *     made 1.6x too bright below 0.9;
  *   - a pure green texel is out of gamut: counted, finite, in range;
@@ -255,6 +257,18 @@ static void test_head_round_trip(void)
     SKIN_NOTE("head %dx%d (%s table): %zu of %zu texels in gamut, mean ΔE00 there %.4f (all: %.3f, max %.2f)", size,
               size, real ? "real" : "analytic", in_gamut, n, mean, st.mean_residual, st.max_residual);
     SKIN_CHECK(agree == n);
+    /* What can fail: the joint default (blend from a smooth field: two free coefficients per
+     * texel) decodes the head within 0.4 ΔE00 (mean over all texels; 0.27 on the stand-in,
+     * 0.07 on a real table) of the per-texel fast fit (three), and keeps at least 80 % of
+     * its in-gamut texels. */
+    skin_lut_invert_params_t pf = p;
+    pf.method = SKIN_LUT_INVERT_FAST;
+    skin_lut_invert_stats_t sf;
+    SKIN_CHECK(skin_lut_invert_image(&ctx, &lut, &pf, size, size, albedo, coef, NULL, NULL, &sf) == SKIN_OK);
+    SKIN_NOTE("head: mean ΔE00 joint %.3f, fast %.3f; in gamut %zu, %zu", st.mean_residual, sf.mean_residual,
+              st.texels - st.out_of_gamut, sf.texels - sf.out_of_gamut);
+    SKIN_CHECK(st.mean_residual <= sf.mean_residual + 0.4);
+    SKIN_CHECK(st.texels - st.out_of_gamut >= (sf.texels - sf.out_of_gamut) * 4 / 5);
     /* The stand-in's gamut covers about half of this albedo; the real slab model's only a few
      * per cent (the scan's albedo is more saturated than any skin the model reflects; see
      * README "A worked example"): the floor for a real table is that some texels are in. */
