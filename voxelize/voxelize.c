@@ -10,9 +10,8 @@
  * Sampling: the band hands over each active voxel's index coordinate (its centre is
  * ijk × voxel size, scene units) and the closest triangle. The closest point on that
  * triangle (Ericson §5.1.5, skin_mesh_closest_point) gives barycentrics, the triangle's
- * per-corner UVs give (u, v), and the texture is read bilinearly between texel centres
- * ((x + 0.5) / width, and v = 0 at the bottom row: row y has centre v = 1 - (y + 0.5) /
- * height), wrapping in both u and v.
+ * per-corner UVs give (u, v), and the texture is read through skin/texture.h, the lookup
+ * the uv medium makes (bilinear between texel centres, v = 0 the bottom row, wrapping).
  *
  * Tattoo ink (skin/edit.h's channel contract): ink_r, ink_g, ink_b are sampled over the
  * shell band like melanin, at the shell's (finer) voxels because tattoo lines are sharp,
@@ -47,6 +46,7 @@
 #include "skin/image.h"
 #include "skin/mesh.h"
 #include "skin/progress.h"
+#include "skin/texture.h"
 #include "voxelize/vdb_adapter.h"
 #include "voxelize/voxelize_outputs.h"
 
@@ -119,24 +119,12 @@ double skin_voxelize_estimate_band_bytes(double area_mm2, double voxel_mm, doubl
 
 /* ---------------------------------------------------------------- textures */
 
-/* Bilinear lookup between texel centres with wrap in u and v; v = 0 is the bottom row. */
+/* The texture lookup the uv medium makes (texture.h), on one channel of the image. */
 static float texture_bilinear(const texture_channel_t *t, float u, float v)
 {
     const skin_image_t *img = t->image;
-    double x = (double)u * img->width - 0.5, y = (1.0 - (double)v) * img->height - 0.5;
-    double fx = floor(x), fy = floor(y);
-    double wx = x - fx, wy = y - fy;
-    long x0 = (long)fx % img->width, y0 = (long)fy % img->height;
-    if (x0 < 0)
-        x0 += img->width;
-    if (y0 < 0)
-        y0 += img->height;
-    long x1 = x0 + 1 == img->width ? 0 : x0 + 1, y1 = y0 + 1 == img->height ? 0 : y0 + 1;
-    const float *p00 = skin_image_pixel(img, (int)x0, (int)y0), *p10 = skin_image_pixel(img, (int)x1, (int)y0);
-    const float *p01 = skin_image_pixel(img, (int)x0, (int)y1), *p11 = skin_image_pixel(img, (int)x1, (int)y1);
-    int c = t->channel;
-    double top = p00[c] + wx * (p10[c] - p00[c]), bottom = p01[c] + wx * (p11[c] - p01[c]);
-    return (float)(top + wy * (bottom - top));
+    skin_texel_bilinear_t b = skin_texel_bilinear_at(img->width, img->height, u, v);
+    return skin_texel_bilinear(img->pixels, img->channels, &b, t->channel);
 }
 
 static double channel_mean(const skin_image_t *img, int channel)

@@ -39,8 +39,8 @@
  *      A and B lie on two surfaces. A cut's jump, of order 1 in UV, fails it unless |AB|
  *      exceeds 1 / (4 s), a quarter of the texture's span on the surface. Where it fails the
  *      values are interpolated (always safe: a convex combination of the two hits' values).
- *   5. bilinear lookup between texel centres with wrap in u and v (v = 0 is the image's
- *      bottom row, OBJ convention), as voxelize samples the same texture; μa from Eq. 4
+ *   5. the texture lookup of skin/texture.h (bilinear between texel centres, wrap in u and
+ *      v, v = 0 the image's bottom row), the one voxelize samples the texture with; μa from Eq. 4
  *      (epidermis: melanin, blend) or Eq. 6 (dermis: hemoglobin, oxygenation); μs constant
  *      per layer.
  *

@@ -52,6 +52,7 @@
 
 #include "skin/guide.h"
 #include "skin/phase.h"
+#include "skin/texture.h"
 
 /* Volume NEE is tried with a probability that follows the transmittance its connection
  * can at best have (vnee_probability), never below this floor: C stays a strategy
@@ -108,21 +109,13 @@ typedef struct surface_hit {
 
 /* ---------------------------------------------------------------- normal maps */
 
-/* Bilinear texel of an RGB map at (u, v), wrapping; v = 0 is the image's bottom row (OBJ). */
+/* The RGB normal-map texel at (u, v) (texture.h: bilinear, wrapping, v = 0 the bottom row). */
 static skin_vec3_t normal_map_texel(const skin_kernel_object_t *obj, skin_uv_t uv)
 {
-    int w = obj->normal_map_width, h = obj->normal_map_height;
-    float x = (uv.u - floorf(uv.u)) * (float)w - 0.5f, y = (1.0f - (uv.v - floorf(uv.v))) * (float)h - 0.5f;
-    float fx = floorf(x), fy = floorf(y), ax = x - fx, ay = y - fy;
-    int x0 = (int)fx, y0 = (int)fy;
-    float c[3] = {0.0f, 0.0f, 0.0f};
-    for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) {
-            int xi = ((x0 + i) % w + w) % w, yj = ((y0 + j) % h + h) % h;
-            float wgt = (i ? ax : 1.0f - ax) * (j ? ay : 1.0f - ay);
-            const float *t = obj->normal_map + 3 * ((size_t)yj * (size_t)w + (size_t)xi);
-            c[0] += wgt * t[0], c[1] += wgt * t[1], c[2] += wgt * t[2];
-        }
+    skin_texel_bilinear_t b = skin_texel_bilinear_at(obj->normal_map_width, obj->normal_map_height, uv.u, uv.v);
+    float c[3];
+    for (int k = 0; k < 3; ++k)
+        c[k] = skin_texel_bilinear(obj->normal_map, 3, &b, k);
     return skin_vec3(2.0f * c[0] - 1.0f, 2.0f * c[1] - 1.0f, 2.0f * c[2] - 1.0f);
 }
 

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "kernel/embree_ray.h"
+#include "skin/texture.h"
 
 /* ---------------------------------------------------------------- direction */
 
@@ -53,54 +54,22 @@ skin_vec3_t skin_uv_direction(skin_vec3_t p, int layer)
 
 /* ---------------------------------------------------------------- texture */
 
-/* The four texels around (u, v) and the bilinear weights (texel indices, not float offsets). */
-typedef struct skin_uv_bilinear {
-    size_t i00, i10, i01, i11;
-    float ax, ay;
-} skin_uv_bilinear_t;
-
-SKIN_DEVICE skin_uv_bilinear_t skin_uv_bilinear_at(int w, int h, skin_uv_t uv)
-{
-    float x = (uv.u - floorf(uv.u)) * (float)w - 0.5f, y = (1.0f - (uv.v - floorf(uv.v))) * (float)h - 0.5f;
-    float fx = floorf(x), fy = floorf(y);
-    int x0 = ((int)fx % w + w) % w, y0 = ((int)fy % h + h) % h;
-    int x1 = x0 + 1 == w ? 0 : x0 + 1, y1 = y0 + 1 == h ? 0 : y0 + 1;
-    skin_uv_bilinear_t b;
-    b.i00 = (size_t)y0 * (size_t)w + (size_t)x0;
-    b.i10 = (size_t)y0 * (size_t)w + (size_t)x1;
-    b.i01 = (size_t)y1 * (size_t)w + (size_t)x0;
-    b.i11 = (size_t)y1 * (size_t)w + (size_t)x1;
-    b.ax = x - fx;
-    b.ay = y - fy;
-    return b;
-}
-
-/* Field f of `fields`-float texels at b. */
-SKIN_DEVICE float skin_uv_bilinear_field(const float *texels, int fields, const skin_uv_bilinear_t *b, int f)
-{
-    size_t n = (size_t)fields;
-    float p00 = texels[n * b->i00 + (size_t)f], p10 = texels[n * b->i10 + (size_t)f];
-    float p01 = texels[n * b->i01 + (size_t)f], p11 = texels[n * b->i11 + (size_t)f];
-    float top = p00 + b->ax * (p10 - p00), bottom = p01 + b->ax * (p11 - p01);
-    return top + b->ay * (bottom - top);
-}
-
 skin_uv_values_t skin_uv_texture_sample(const skin_uv_texture_t *t, skin_uv_t uv)
 {
-    skin_uv_bilinear_t b = skin_uv_bilinear_at(t->width, t->height, uv);
+    skin_texel_bilinear_t b = skin_texel_bilinear_at(t->width, t->height, uv.u, uv.v);
     skin_uv_values_t r;
     for (int f = 0; f < SKIN_UV_FIELD_COUNT; f++)
-        r.v[f] = skin_uv_bilinear_field(t->texels, SKIN_UV_FIELD_COUNT, &b, f);
+        r.v[f] = skin_texel_bilinear(t->texels, SKIN_UV_FIELD_COUNT, &b, f);
     return r;
 }
 
 /* The ink μa at (u, v): the same texels and weights as skin_uv_texture_sample. */
 SKIN_DEVICE skin_rgb_t skin_uv_ink_sample(const skin_uv_volume_t *v, skin_uv_t uv)
 {
-    skin_uv_bilinear_t b = skin_uv_bilinear_at(v->texture.width, v->texture.height, uv);
+    skin_texel_bilinear_t b = skin_texel_bilinear_at(v->texture.width, v->texture.height, uv.u, uv.v);
     skin_rgb_t r;
     for (int c = 0; c < SKIN_CHANNELS; c++)
-        r.v[c] = skin_uv_bilinear_field(v->ink.texels, SKIN_CHANNELS, &b, c);
+        r.v[c] = skin_texel_bilinear(v->ink.texels, SKIN_CHANNELS, &b, c);
     return r;
 }
 
