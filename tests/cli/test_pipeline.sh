@@ -88,6 +88,12 @@ cp "$TMP/stdout" "$TMP/invert.json"
 run lut invert --lut "$TMP/small.lut" "$TMP/albedo.png" -o "$TMP/coef_png.exr"
 run lut invert --lut "$TMP/small.lut" "$TMP/albedo.exr" -o "$TMP/coef_exact.exr" --albedo-scale 1
 run lut invert --lut "$TMP/small.lut" "$TMP/albedo.png" -o "$TMP/coef_nearest.exr" --method nearest
+run lut invert --lut "$TMP/small.lut" "$TMP/albedo.exr" -o "$TMP/coef_fast.exr" --method fast \
+  --gamut-mask "$TMP/gamut.exr" --uncertainty "$TMP/uncertainty.exr"
+"$BIN" info "$TMP/gamut.exr" 2>/dev/null | grep -q "channel gamut  *min 0, max [0-2]" && ok || bad "lut invert --gamut-mask: no gamut channel of codes 0-2"
+"$BIN" info "$TMP/uncertainty.exr" 2>/dev/null | grep -q "skinvdb_uncertainty_de00 = 0.5" && ok || bad "lut invert --uncertainty: no ΔE00 0.5 attribute"
+[ "$("$BIN" info "$TMP/uncertainty.exr" 2>/dev/null | grep -c "channel \(melanin\|blend\|hemoglobin\) ")" -eq 3 ] && ok ||
+  bad "lut invert --uncertainty: not the three coefficient channels"
 run lut invert --lut "$TMP/small.lut" "$TMP/albedo.png" -o "$TMP/coef_mlp.exr" --method mlp \
   --mlp "$SRC/lut/skin_mlp.bin"
 run lut train-mlp --lut "$TMP/small.lut" -o "$TMP/small_mlp.bin" --seed 1 --hidden 8 --epochs 2
