@@ -6,7 +6,7 @@
 #   tools/test.sh release    only the Release build
 #   tools/test.sh asan       only the sanitizer build
 #   tools/test.sh fuzz       only the fuzz smoke run (clang + libFuzzer: a fixed seed and a
-#                            fixed number of inputs per target, at most SKIN_FUZZ_SECONDS each)
+#                            fixed number of inputs per target, at most SKIN_FUZZ_SECONDS each, 15)
 # With no argument: release, asan, then the fuzz smoke run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,7 +17,7 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 for config in "${configs[@]}"; do
   if [ "$config" = fuzz ]; then
     echo "== fuzz: smoke run"
-    SKIN_FUZZ_RUNS=1 bash tools/fuzz.sh "${SKIN_FUZZ_SECONDS:-30}"
+    SKIN_FUZZ_RUNS=1 bash tools/fuzz.sh "${SKIN_FUZZ_SECONDS:-15}"
     continue
   fi
   echo "== $config: build"

@@ -25,11 +25,15 @@ function(skin_fuzz_target name)
     set(lsan "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
     set_tests_properties(fuzz_replay_${name} PROPERTIES ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/tests/tmp;${lsan}")
     # The same corpus through the skinvdb binary and the subcommands that read that kind of
-    # file: a clean refusal after a memory error fails here (cli_corpus.sh).
-    add_test(NAME fuzz_cli_${name}
-             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_corpus.sh $<TARGET_FILE:skinvdb> ${name} $<TARGET_FILE:make_nvdb>)
-    set_tests_properties(fuzz_cli_${name} PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_BINARY_DIR}/tests/tmp;${lsan}"
-                         SKIP_RETURN_CODE 77) # tests/CMakeLists.txt's skip policy (a missing oiiotool)
+    # file: a clean refusal after a memory error fails here (cli_corpus.sh). In the sanitizer
+    # build only: that is where a memory error shows, and the Release build's 100 s of it
+    # caught nothing the sanitizer build does not (the in-process replay above runs in both).
+    if(SKIN_SANITIZE)
+      add_test(NAME fuzz_cli_${name}
+               COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_corpus.sh $<TARGET_FILE:skinvdb> ${name} $<TARGET_FILE:make_nvdb>)
+      set_tests_properties(fuzz_cli_${name} PROPERTIES ENVIRONMENT "SKIN_TEST_TMP=${CMAKE_BINARY_DIR}/tests/tmp;${lsan}"
+                           SKIP_RETURN_CODE 77) # tests/CMakeLists.txt's skip policy (a missing oiiotool)
+    endif()
   endif()
   target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_${name} PRIVATE ${ARGN})
