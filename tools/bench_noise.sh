@@ -78,16 +78,11 @@ EOF
 write_sphere sky '{"type": "background", "radiance": [1, 1, 1]}'
 write_sphere sun '{"type": "background", "radiance": [0.1, 0.1, 0.1]}, {"type": "directional", "direction": [-0.5, -0.5, -0.7], "irradiance": [3, 3, 3]}'
 
+. tools/head_grids.sh
 head_ready=0
 prepare_head() {
   [ "$head_ready" = 1 ] && return
-  if [ ! -f out/head.nvdb ] || [ ! -f out/head_coef.exr ]; then
-    echo "== the head's grids and coefficient texture (as tools/demo.sh makes them)"
-    mkdir -p out
-    [ -f out/skin.lut ] || "$BIN" lut build -o out/skin.lut
-    "$BIN" lut invert --lut out/skin.lut scenes/head/albedo.jpg -o out/head_coef.exr
-    "$BIN" voxelize --mesh scenes/head/head.obj --coefficients out/head_coef.exr --unit-mm 48 -o out/head.vdb
-  fi
+  head_grids
   python3 - "$out/head.json" "$head_res" <<'PY'
 import json, os, sys
 dst, res = sys.argv[1], int(sys.argv[2])

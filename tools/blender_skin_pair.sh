@@ -29,12 +29,8 @@ done
 [ -x "$BIN" ] || bash tools/build.sh release
 command -v blender >/dev/null || { echo "blender_skin_pair.sh: blender not found (tools/setup.sh installs it)" >&2; exit 2; }
 mkdir -p "$out"
-if [ ! -f out/head.vdb ] || [ ! -f out/head_coef.exr ] || [ ! -f out/skin.lut ]; then
-  echo "== the head's coefficients and grids (as tools/demo.sh makes them)"
-  [ -f out/skin.lut ] || "$BIN" lut build -o out/skin.lut
-  "$BIN" lut invert --lut out/skin.lut scenes/head/albedo.jpg -o out/head_coef.exr
-  "$BIN" voxelize --mesh scenes/head/head.obj --coefficients out/head_coef.exr --unit-mm 48 -o out/head.vdb
-fi
+. tools/head_grids.sh
+head_grids
 
 # The scene with its paths made relative to $out, the normal map dropped, res x res; and
 # the camera and map in the script's terms.
