@@ -522,7 +522,6 @@ typedef struct render_queue {
     int stop;              /* 1: hand out nothing more */
     int interrupted, time_limited;
     double t0;             /* when the run started */
-    _Atomic int *tile_pass; /* per tile: passes finished on it */
 } render_queue_t;
 
 /* The next item for a thread, or -1 (in a critical section: items leave in order, and a
@@ -574,7 +573,7 @@ skin_result_t skin_render_run(skin_context_t *ctx, skin_render_t *r, skin_film_t
     for (int t = 0; t < tiles; ++t)
         atomic_init(&tile_pass[t], 0);
     skin_progress_begin(ctx->progress, "render", (uint64_t)tiles * (uint64_t)r->spp);
-    render_queue_t q = {0, 0, 0, 0, skin_seconds(), tile_pass};
+    render_queue_t q = {0, 0, 0, 0, skin_seconds()};
 #pragma omp parallel num_threads(threads)
     {
         skin_render_stats_t *stats = &per_thread[omp_get_thread_num()];
