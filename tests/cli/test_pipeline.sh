@@ -97,6 +97,12 @@ run lut invert --lut "$TMP/small.lut" "$TMP/albedo.exr" -o "$TMP/coef_fast.exr" 
 run lut invert --lut "$TMP/small.lut" "$TMP/albedo.png" -o "$TMP/coef_mlp.exr" --method mlp \
   --mlp "$SRC/lut/skin_mlp.bin"
 run lut train-mlp --lut "$TMP/small.lut" -o "$TMP/small_mlp.bin" --seed 1 --hidden 8 --epochs 2
+# the joint method's options out of range: one line naming the option, no output file
+for bad_opt in "--method joint2" "--blend-cells 0" "--field-weight -1" "--blend-smooth nan" "--blend-prior 1.5"; do
+  # shellcheck disable=SC2086 # the option and its value are two words
+  skin_refuse --grep "${bad_opt%% *}" --absent "$TMP/coef_bad.exr" -- lut invert --lut "$TMP/small.lut" "$TMP/albedo.png" \
+    -o "$TMP/coef_bad.exr" $bad_opt
+done
 run info "$TMP/coef.exr"
 
 # ------------------------------------------------------------ the recovered maps against the truth
